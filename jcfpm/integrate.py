@@ -1,0 +1,158 @@
+"""Force reduction and time integration: numba kernels only.
+
+Reduction: each sphere sums the forces of its interactions in a fixed order given by
+a CSR list (``ptr``, ``ent``; entry ``e >= 0`` means the sphere is side a of
+interaction ``e`` and receives ``-f``, entry ``e < 0`` means side b of interaction
+``-e-1`` and receives ``+f``).  Every sphere is summed by one thread in the same
+order whatever the thread count, so results are bitwise independent of scheduling.
+Interactions appended after the CSR was built (new contacts, index >= ``n_csr``)
+are added serially in index order.
+
+Integration (Yade's NewtonIntegrator, leapfrog): per component
+``a = F/m``, ``a <- a (1 - lambda sign(a (v + dt a / 2)))`` (Cundall's local
+non-viscous damping, ``lambda`` = damping, sign(0) = 0), ``v += dt a``, ``x += dt v``;
+the same on torques with ``I = 0.4 m R^2``.  Spheres with ``fixed_z`` set have their
+axial (z) acceleration blocked: their z velocity stays as imposed.
+"""
+import numpy as np
+from numba import njit, prange
+
+from ._jit import JIT_FLAGS, PAR_FLAGS
+
+
+@njit(**JIT_FLAGS)
+def build_csr(n, n_act, ia, ib):
+    """CSR sphere -> interactions for interactions 0..n_act-1. Returns (ptr (n+1,), ent)."""
+    cnt = np.zeros(n + 1, dtype=np.int64)
+    for k in range(n_act):
+        cnt[ia[k] + 1] += 1
+        cnt[ib[k] + 1] += 1
+    for i in range(n):
+        cnt[i + 1] += cnt[i]
+    ptr = cnt.copy()
+    fill = cnt[:n].copy()
+    ent = np.empty(ptr[n], dtype=np.int64)
+    for k in range(n_act):
+        a = ia[k]
+        b = ib[k]
+        ent[fill[a]] = k
+        fill[a] += 1
+        ent[fill[b]] = -k - 1
+        fill[b] += 1
+    return ptr, ent
+
+
+@njit(**PAR_FLAGS)
+def gather_forces(n, ptr, ent, force, normal, arm_a, arm_b, f_out, t_out):
+    """Sum interaction forces and torques onto spheres (fixed order, see module doc)."""
+    for i in prange(n):
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        tx = 0.0
+        ty = 0.0
+        tz = 0.0
+        for e in range(ptr[i], ptr[i + 1]):
+            k = ent[e]
+            if k >= 0:
+                gx = -force[k, 0]
+                gy = -force[k, 1]
+                gz = -force[k, 2]
+                arm = arm_a[k]
+                # torque = arm n x (-f); here g = -f
+                nx = normal[k, 0]
+                ny = normal[k, 1]
+                nz = normal[k, 2]
+                tx += arm * (ny * gz - nz * gy)
+                ty += arm * (nz * gx - nx * gz)
+                tz += arm * (nx * gy - ny * gx)
+                fx += gx
+                fy += gy
+                fz += gz
+            else:
+                k = -k - 1
+                gx = -force[k, 0]
+                gy = -force[k, 1]
+                gz = -force[k, 2]
+                arm = arm_b[k]
+                nx = normal[k, 0]
+                ny = normal[k, 1]
+                nz = normal[k, 2]
+                tx += arm * (ny * gz - nz * gy)
+                ty += arm * (nz * gx - nx * gz)
+                tz += arm * (nx * gy - ny * gx)
+                fx -= gx
+                fy -= gy
+                fz -= gz
+        f_out[i, 0] = fx
+        f_out[i, 1] = fy
+        f_out[i, 2] = fz
+        t_out[i, 0] = tx
+        t_out[i, 1] = ty
+        t_out[i, 2] = tz
+
+
+@njit(**JIT_FLAGS)
+def add_tail_forces(n_csr, n_act, ia, ib, force, normal, arm_a, arm_b, f_out, t_out):
+    """Add interactions n_csr..n_act-1 (not yet in the CSR), serially in index order."""
+    for k in range(n_csr, n_act):
+        a = ia[k]
+        b = ib[k]
+        gx = -force[k, 0]
+        gy = -force[k, 1]
+        gz = -force[k, 2]
+        nx = normal[k, 0]
+        ny = normal[k, 1]
+        nz = normal[k, 2]
+        cx = ny * gz - nz * gy
+        cy = nz * gx - nx * gz
+        cz = nx * gy - ny * gx
+        f_out[a, 0] += gx
+        f_out[a, 1] += gy
+        f_out[a, 2] += gz
+        f_out[b, 0] -= gx
+        f_out[b, 1] -= gy
+        f_out[b, 2] -= gz
+        t_out[a, 0] += arm_a[k] * cx
+        t_out[a, 1] += arm_a[k] * cy
+        t_out[a, 2] += arm_a[k] * cz
+        t_out[b, 0] += arm_b[k] * cx
+        t_out[b, 1] += arm_b[k] * cy
+        t_out[b, 2] += arm_b[k] * cz
+
+
+@njit(**JIT_FLAGS)
+def damped_acceleration(f, m, v, dt, damping):
+    """Cundall local damping on one component (Yade cundallDamping2nd)."""
+    a = f / m
+    s = a * (v + 0.5 * dt * a)
+    if s > 0.0:
+        a *= 1.0 - damping
+    elif s < 0.0:
+        a *= 1.0 + damping
+    return a
+
+
+@njit(**PAR_FLAGS)
+def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed_z, dt, damping, pos_ref, disp2):
+    """One leapfrog step of every sphere; ``disp2[i]`` = squared displacement since
+    ``pos_ref``.  Returns the largest ``disp2``."""
+    mx = 0.0
+    for i in prange(n):
+        m = mass[i]
+        for c in range(3):
+            if c == 2 and fixed_z[i]:
+                pass
+            else:
+                vel[i, c] += dt * damped_acceleration(f[i, c], m, vel[i, c], dt, damping)
+            pos[i, c] += dt * vel[i, c]
+        ii = inertia[i]
+        for c in range(3):
+            angvel[i, c] += dt * damped_acceleration(t[i, c], ii, angvel[i, c], dt, damping)
+        ddx = pos[i, 0] - pos_ref[i, 0]
+        ddy = pos[i, 1] - pos_ref[i, 1]
+        ddz = pos[i, 2] - pos_ref[i, 2]
+        d2 = ddx * ddx + ddy * ddy + ddz * ddz
+        disp2[i] = d2
+        mx = max(mx, d2)
+    return mx

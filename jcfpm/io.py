@@ -1,0 +1,156 @@
+"""Files: the only module that reads or writes them.
+
+Packing file (HDF5, ``PACK.h5``)
+    datasets ``positions`` (n, 3) float64 [m] and ``radii`` (n,) float64 [m];
+    root attributes: ``generator``, every generator argument, ``shape``,
+    specimen size [m], ``solid_fraction`` [-], ``n_particles``, ``jcfpm_version``.
+Yade SpherePack text file
+    one sphere a line, ``x y z r [clumpId]`` [m], ``#`` comments; the line index
+    (comments excluded) is Yade's body id.
+
+Every writer goes through :func:`atomic_path`: the data is written to a hidden
+temporary name in the same folder and renamed when complete, so a killed job never
+leaves a file that looks finished.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from . import __version__
+
+
+class InputError(ValueError):
+    """Bad user input: the message names the key or file, the value and what is allowed."""
+
+
+@contextlib.contextmanager
+def atomic_path(path):
+    """Yield a temporary path beside ``path``; rename it to ``path`` only on success."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.part-{os.getpid()}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _attr_value(v):
+    """HDF5-storable form of an attribute (None becomes the string 'none')."""
+    if v is None:
+        return "none"
+    if isinstance(v, (bool, np.bool_)):
+        return np.bool_(v)
+    if isinstance(v, (list, tuple)):
+        return np.asarray(v)
+    return v
+
+
+def _read_attrs(obj):
+    out = {}
+    for k, v in obj.attrs.items():
+        if isinstance(v, bytes):
+            v = v.decode()
+        elif isinstance(v, np.generic):
+            v = v.item()
+        out[k] = v
+    return out
+
+
+# ----------------------------------------------------------------------------- packings
+def write_packing(path, positions, radii, attrs=None):
+    """Write a packing HDF5 file atomically.
+
+    positions : (n, 3) float64 [m]; radii : (n,) float64 [m]; attrs : dict of scalars/strings.
+    """
+    positions = np.ascontiguousarray(positions, dtype=np.float64)
+    radii = np.ascontiguousarray(radii, dtype=np.float64)
+    if positions.ndim != 2 or positions.shape[1] != 3 or radii.shape != (positions.shape[0],):
+        raise ValueError("positions must be (n, 3) and radii (n,)")
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["kind"] = "jcfpm-packing"
+            f.attrs["jcfpm_version"] = __version__
+            f.attrs["n_particles"] = len(radii)
+            for k, v in (attrs or {}).items():
+                f.attrs[k] = _attr_value(v)
+            d = f.create_dataset("positions", data=positions)
+            d.attrs["unit"] = "m"
+            d = f.create_dataset("radii", data=radii)
+            d.attrs["unit"] = "m"
+
+
+def read_yade_text(path):
+    """Read a Yade SpherePack text file (``x y z r [clumpId]``).
+
+    Returns positions (n, 3) [m], radii (n,) [m].  Raises :class:`InputError` naming
+    the line of the first bad row (wrong column count, not numeric, radius <= 0).
+    """
+    path = Path(path)
+    rows = []
+    with open(path, "r", errors="replace") as fh:
+        for lineno, line in enumerate(fh, start=1):
+            s = line.split("#", 1)[0].strip()
+            if not s:
+                continue
+            parts = s.split()
+            if len(parts) not in (4, 5):
+                raise InputError(
+                    f"{path}:{lineno}: expected 4 or 5 columns (x y z r [clumpId]), got {len(parts)}")
+            try:
+                vals = [float(p) for p in parts[:4]]
+            except ValueError:
+                raise InputError(f"{path}:{lineno}: not numeric: {s!r}") from None
+            if not np.all(np.isfinite(vals)):
+                raise InputError(f"{path}:{lineno}: non-finite value: {s!r}")
+            if vals[3] <= 0:
+                raise InputError(f"{path}:{lineno}: radius = {vals[3]}: must be > 0")
+            rows.append(vals)
+    if not rows:
+        raise InputError(f"{path}: no spheres found (empty or only comments)")
+    arr = np.asarray(rows, dtype=np.float64)
+    return np.ascontiguousarray(arr[:, :3]), np.ascontiguousarray(arr[:, 3])
+
+
+def write_yade_text(path, positions, radii):
+    """Write a Yade SpherePack text file readable by ``SpherePack.load``."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "w") as fh:
+            fh.write("# x y z r clumpId [m]; written by jcfpm %s\n" % __version__)
+            for (x, y, z), r in zip(positions, radii):
+                fh.write(f"{x:.17g} {y:.17g} {z:.17g} {r:.17g} -1\n")
+
+
+def read_packing(path):
+    """Read a packing: a jcfpm HDF5 file or a Yade text file (decided by content).
+
+    Returns ``(positions (n,3) [m], radii (n,) [m], attrs dict)``.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise InputError(f"packing = {str(path)!r}: file not found")
+    if h5py.is_hdf5(path):
+        try:
+            with h5py.File(path, "r") as f:
+                if "positions" not in f or "radii" not in f:
+                    raise InputError(f"{path}: HDF5 file has no 'positions'/'radii' datasets: not a packing")
+                pos = np.ascontiguousarray(f["positions"][...], dtype=np.float64)
+                rad = np.ascontiguousarray(f["radii"][...], dtype=np.float64)
+                attrs = _read_attrs(f)
+        except OSError as e:
+            raise InputError(f"{path}: unreadable HDF5 file ({e})") from None
+        if pos.ndim != 2 or pos.shape[1] != 3 or rad.shape != (pos.shape[0],):
+            raise InputError(f"{path}: positions must be (n, 3) and radii (n,), got {pos.shape} and {rad.shape}")
+        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rad)) and np.all(rad > 0)):
+            raise InputError(f"{path}: non-finite positions or non-positive radii")
+        attrs.setdefault("source_format", "jcfpm-hdf5")
+        return pos, rad, attrs
+    pos, rad = read_yade_text(path)
+    return pos, rad, {"source_format": "yade-text", "source": str(path)}

@@ -1,0 +1,199 @@
+"""Scene state: struct-of-arrays for spheres and interactions, and bond setup.
+
+Spheres (n of them): ``pos`` (n,3) [m], ``vel`` (n,3) [m/s], ``angvel`` (n,3) [rad/s],
+``radius`` (n,) [m], ``mass`` = rho 4/3 pi R^3 [kg], ``inertia`` = 0.4 m R^2 [kg m^2].
+Spheres are stored in a spatial (cell) order for memory locality; ``order[i]`` is
+the index in the input packing of stored sphere ``i``.
+
+Interactions (capacity m, ``n_act`` used): pair ``ia < ib``, ``state`` (0 erased,
+1 bond, 2 frictional), ``kn``, ``ks`` [N/m], ``init_d`` [m], ``tan_phi`` [-],
+``fn_max`` = t A [N], ``fs_max`` = c A [N], ``dmax`` [m] (largest softening opening),
+``shear`` (m,3) [N], ``normal`` (m,3) [-], and the last evaluated force on b
+``force`` (m,3) [N] with lever arms ``arm_a``, ``arm_b`` [m].  The first ``n_bonds``
+slots are the bonds made at step 0 (thesis eq. 4.3: distance <= gamma (Ra+Rb)); they
+never move, so ``broken_mode`` / ``broken_step`` (n_bonds,) record each bond's fate.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from . import contact
+from .integrate import build_csr
+
+
+def pairs_within(pos, radius, factor, margin=0.0):
+    """Pairs (p, 2) int64, i < j, sorted, with |xj-xi| <= factor (Ri+Rj) + margin."""
+    n = len(radius)
+    if n < 2:
+        return np.zeros((0, 2), dtype=np.int64)
+    rmax = float(radius.max())
+    tree = cKDTree(pos)
+    pairs = tree.query_pairs(r=factor * 2.0 * rmax + margin, output_type="ndarray").astype(np.int64)
+    if len(pairs) == 0:
+        return pairs.reshape(0, 2)
+    d2 = np.sum((pos[pairs[:, 1]] - pos[pairs[:, 0]]) ** 2, axis=1)
+    lim = factor * (radius[pairs[:, 0]] + radius[pairs[:, 1]]) + margin
+    pairs = pairs[d2 <= lim * lim]
+    pairs.sort(axis=1)
+    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+    return np.ascontiguousarray(pairs[order])
+
+
+def spatial_order(pos, cell):
+    """Permutation that sorts spheres by cell (z, then y, then x) for memory locality."""
+    c = np.floor((pos - pos.min(axis=0)) / cell).astype(np.int64)
+    return np.lexsort((c[:, 0], c[:, 1], c[:, 2]))
+
+
+class Scene:
+    """All arrays of one simulation (see the module docstring for names and units)."""
+
+    def __init__(self, positions, radii, params, spatial_sort=True):
+        positions = np.asarray(positions, dtype=np.float64)
+        radii = np.asarray(radii, dtype=np.float64)
+        n = len(radii)
+        self.params = params
+        if spatial_sort and n > 1:
+            order = spatial_order(positions, 2.0 * float(radii.max()))
+        else:
+            order = np.arange(n)
+        self.order = order.astype(np.int64)
+        self.n = n
+        self.pos = np.ascontiguousarray(positions[order])
+        self.radius = np.ascontiguousarray(radii[order])
+        self.vel = np.zeros((n, 3))
+        self.angvel = np.zeros((n, 3))
+        rho = params["density"]
+        self.mass = rho * 4.0 / 3.0 * math.pi * self.radius ** 3
+        self.inertia = 0.4 * self.mass * self.radius ** 2
+        self.fixed_z = np.zeros(n, dtype=np.uint8)
+        self.f = np.zeros((n, 3))
+        self.t = np.zeros((n, 3))
+        self.dt = params["dt_safety"] * float(np.min(self.radius * math.sqrt(rho / params["young"])))
+        self.tan_phi_res = math.tan(math.radians(params["residual_friction_deg"]))
+        self._make_bonds()
+
+    # ------------------------------------------------------------------ bonds
+    def _make_bonds(self):
+        p = self.params
+        pairs = pairs_within(self.pos, self.radius, p["gamma"])
+        nb = len(pairs)
+        self.n_bonds = nb
+        cap = nb + max(self.n, 64)
+        self._alloc(cap)
+        a = pairs[:, 0]
+        b = pairs[:, 1]
+        self.ia[:nb] = a
+        self.ib[:nb] = b
+        self.state[:nb] = contact.BONDED
+        ra = self.radius[a]
+        rb = self.radius[b]
+        e, nu = p["young"], p["poisson"]
+        # eq. 4.4-4.5 (one material)
+        ea, eb = e * ra, e * rb
+        self.kn[:nb] = 2 * ea * eb / (ea + eb)
+        sa, sb = ea * nu, eb * nu
+        self.ks[:nb] = 2 * sa * sb / (sa + sb)
+        dvec = self.pos[b] - self.pos[a]
+        dist = np.sqrt(np.sum(dvec ** 2, axis=1))
+        self.init_d[:nb] = ra + rb - dist
+        area = math.pi * np.minimum(ra, rb) ** 2
+        self.bond_area = area
+        self.fn_max[:nb] = p["tensile_strength"] * area
+        self.fs_max[:nb] = p["cohesion"] * area
+        self.tan_phi[:nb] = math.tan(math.radians(p["friction_deg"]))
+        self.normal[:nb] = dvec / dist[:, None]
+        self.n_act = nb
+        self.broken_mode = np.zeros(nb, dtype=np.int8)
+        self.broken_step = np.full(nb, -1, dtype=np.int64)
+        self.rebuild_csr()
+
+    def _alloc(self, cap):
+        self.ia = np.zeros(cap, dtype=np.int64)
+        self.ib = np.zeros(cap, dtype=np.int64)
+        self.state = np.zeros(cap, dtype=np.int8)
+        for name in ("kn", "ks", "init_d", "tan_phi", "fn_max", "fs_max", "dmax", "arm_a", "arm_b"):
+            setattr(self, name, np.zeros(cap))
+        for name in ("shear", "normal", "force"):
+            setattr(self, name, np.zeros((cap, 3)))
+
+    INTER_ARRAYS = ("ia", "ib", "state", "kn", "ks", "init_d", "tan_phi", "fn_max", "fs_max",
+                    "dmax", "arm_a", "arm_b", "shear", "normal", "force")
+
+    def grow(self, need):
+        """Enlarge the interaction capacity to at least ``need`` slots."""
+        cap = max(need, int(1.5 * len(self.ia)))
+        for name in self.INTER_ARRAYS:
+            old = getattr(self, name)
+            new = np.zeros((cap,) + old.shape[1:], dtype=old.dtype)
+            new[: self.n_act] = old[: self.n_act]
+            setattr(self, name, new)
+
+    def compact(self):
+        """Drop erased interactions past the bond slots (keeping order)."""
+        n_act, nb = self.n_act, self.n_bonds
+        tail = np.arange(nb, n_act)
+        keep_tail = tail[self.state[nb:n_act] != contact.DEAD]
+        m = nb + len(keep_tail)
+        if m == n_act:
+            return
+        for name in self.INTER_ARRAYS:
+            arr = getattr(self, name)
+            arr[nb:m] = arr[keep_tail]
+            arr[m:n_act] = 0
+        self.n_act = m
+
+    def rebuild_csr(self):
+        self.ptr, self.ent = build_csr(self.n, self.n_act, self.ia, self.ib)
+        self.n_csr = self.n_act
+
+    # ------------------------------------------------------------------ neighbours
+    def rebuild_candidates(self, margin):
+        """Verlet list of pairs within Ra+Rb+margin, linked to their live interaction."""
+        self.compact()
+        self.rebuild_csr()
+        cand = pairs_within(self.pos, self.radius, 1.0, margin)
+        self.cand_a = np.ascontiguousarray(cand[:, 0])
+        self.cand_b = np.ascontiguousarray(cand[:, 1])
+        n = self.n
+        keys_c = self.cand_a * n + self.cand_b
+        live = np.flatnonzero(self.state[: self.n_act] != contact.DEAD)
+        keys_i = self.ia[live] * n + self.ib[live]
+        srt = np.argsort(keys_i, kind="stable")
+        keys_sorted = keys_i[srt]
+        loc = np.searchsorted(keys_sorted, keys_c)
+        loc_c = np.minimum(loc, max(len(keys_sorted) - 1, 0))
+        found = (len(keys_sorted) > 0) & (keys_sorted[loc_c] == keys_c) if len(keys_sorted) else np.zeros(len(keys_c), bool)
+        link = np.full(len(keys_c), -1, dtype=np.int64)
+        if len(keys_sorted):
+            link[found] = live[srt[loc_c[found]]]
+        self.cand_link = link
+        self.flag = np.zeros(len(keys_c), dtype=np.uint8)
+        self.pos_ref = self.pos.copy()
+        self.disp2 = np.zeros(n)
+
+    # ------------------------------------------------------------------ summaries
+    def coordination(self):
+        """Bonds per particle (2 * bonds / n) at creation."""
+        return 2.0 * self.n_bonds / max(self.n, 1)
+
+    def kinetic_energy(self):
+        """Translational + rotational kinetic energy [J]."""
+        return float(0.5 * np.sum(self.mass * np.sum(self.vel ** 2, axis=1))
+                     + 0.5 * np.sum(self.inertia * np.sum(self.angvel ** 2, axis=1)))
+
+    def elastic_energy(self):
+        """Elastic energy stored in live interactions, normal + shear [J]."""
+        k = np.flatnonzero(self.state[: self.n_act] != contact.DEAD)
+        a, b = self.ia[k], self.ib[k]
+        dist = np.sqrt(np.sum((self.pos[b] - self.pos[a]) ** 2, axis=1))
+        d = self.radius[a] + self.radius[b] - dist - self.init_d[k]
+        fs2 = np.sum(self.shear[k] ** 2, axis=1)
+        return float(0.5 * np.sum(self.kn[k] * d ** 2) + 0.5 * np.sum(fs2 / self.ks[k]))
+
+    def broken_counts(self):
+        bm = self.broken_mode
+        return int(np.count_nonzero(bm == contact.MODE_TENSILE)), int(np.count_nonzero(bm == contact.MODE_SHEAR))
