@@ -5,5 +5,5 @@
 starts simulating within seconds.  ``fastmath`` stays off: it would let LLVM
 reorder sums and break bitwise reproducibility.
 """
-JIT_FLAGS = dict(nopython=True, cache=True, nogil=True, fastmath=False, error_model="numpy")
+JIT_FLAGS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
 PAR_FLAGS = dict(JIT_FLAGS, parallel=True)

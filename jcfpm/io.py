@@ -154,3 +154,79 @@ def read_packing(path):
         return pos, rad, attrs
     pos, rad = read_yade_text(path)
     return pos, rad, {"source_format": "yade-text", "source": str(path)}
+
+
+# ----------------------------------------------------------------------------- run files
+HISTORY_UNITS = {
+    "step": "-", "time": "s", "strain": "-", "stress": "Pa", "broken_tensile": "-",
+    "broken_shear": "-", "kinetic_energy": "J", "n_interactions": "-",
+}
+FINAL_UNITS = {
+    "positions": "m", "velocities": "m/s", "radii": "m", "bond_ids": "-", "bond_broken": "-",
+    "bond_mode": "0 intact, 1 tensile, 2 shear", "bond_break_step": "-", "bond_break_strain": "-",
+    "bottom_layer": "-", "top_layer": "-",
+}
+ATTR_UNITS = {
+    "ucs": "Pa", "strain_at_peak": "-", "young_modulus": "Pa", "dt": "s", "wall_time_s": "s",
+    "setup_time_s": "s", "jit_load_time_s": "s", "particle_steps_per_s": "1/s", "stress_area": "m^2",
+    "gauge_length": "m", "layer_speed": "m/s",
+}
+
+
+def environment():
+    """Versions and machine, recorded in every run file."""
+    import platform
+    import subprocess
+
+    import numba
+
+    env = {"numpy_version": np.__version__, "numba_version": numba.__version__,
+           "h5py_version": h5py.__version__, "python_version": platform.python_version(),
+           "machine": f"{platform.node()} {platform.machine()} {platform.processor() or ''}".strip()}
+    try:
+        here = Path(__file__).resolve().parent
+        env["git_commit"] = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                                           text=True, timeout=5).stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        env["git_commit"] = "unknown"
+    return env
+
+
+def write_run(path, result, extra_attrs=None):
+    """Write a run result (from :func:`jcfpm.loading.run_uniaxial`) to an HDF5 file, atomically.
+
+    Layout: root attributes (summary, every parameter, versions; units in ``units``
+    attribute of each group and in ``<name>_unit`` root attributes), group ``history``
+    (equal-length 1-D datasets), group ``final`` (sphere and bond state).
+    """
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["kind"] = "jcfpm-run"
+            for k, v in result["params"].items():
+                f.attrs[k] = _attr_value(v)
+            for k, v in {**result["attrs"], **environment(), **(extra_attrs or {})}.items():
+                f.attrs[k] = _attr_value(v)
+            for k, u in ATTR_UNITS.items():
+                f.attrs[k + "_unit"] = u
+            g = f.create_group("history")
+            for k, v in result["history"].items():
+                d = g.create_dataset(k, data=np.asarray(v))
+                d.attrs["unit"] = HISTORY_UNITS.get(k, "-")
+            g = f.create_group("final")
+            for k, v in result["final"].items():
+                d = g.create_dataset(k, data=np.asarray(v), compression="gzip", compression_opts=4)
+                d.attrs["unit"] = FINAL_UNITS.get(k, "-")
+
+
+def read_run(path, final=False):
+    """Read a run file: ``{'attrs': dict, 'history': dict of arrays[, 'final': dict]}``."""
+    path = Path(path)
+    if not path.exists():
+        raise InputError(f"run file {str(path)!r}: not found")
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("kind") != "jcfpm-run":
+            raise InputError(f"{path}: not a jcfpm run file (kind = {f.attrs.get('kind')!r})")
+        out = {"attrs": _read_attrs(f), "history": {k: f["history"][k][...] for k in f["history"]}}
+        if final:
+            out["final"] = {k: f["final"][k][...] for k in f["final"]}
+    return out

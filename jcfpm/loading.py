@@ -30,8 +30,11 @@ import numpy as np
 from scipy.spatial import ConvexHull
 
 from . import __version__
-from .engine import DONE, GROW, REBUILD, run_steps
 from .scene import Scene
+
+
+#: with ``threads = 0``, scenes with fewer spheres than this run on one thread
+SERIAL_BELOW = 5000
 
 
 def loaded_layers(pos, radius, factor=2.2):
@@ -120,7 +123,9 @@ def run_uniaxial(positions, radii, params, attrs=None, progress=None):
     and ``final`` (sphere and bond state, input order).
     """
     attrs = attrs or {}
-    threads = params["threads"] or numba.config.NUMBA_NUM_THREADS
+    threads = params["threads"]
+    if threads == 0:  # all cores, except on scenes too small to pay for parallel launches
+        threads = numba.config.NUMBA_NUM_THREADS if len(radii) >= SERIAL_BELOW else 1
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     positions = np.ascontiguousarray(positions, dtype=np.float64)
     radii = np.ascontiguousarray(radii, dtype=np.float64)
@@ -159,47 +164,24 @@ def run_uniaxial(positions, radii, params, attrs=None, progress=None):
     sc.fixed_z[bot_s] = 1
     sc.fixed_z[top_s] = 1
 
-    margin = params["verlet_margin"] * float(sc.radius.min())
-    sc.rebuild_candidates(margin)
-    rebuild_disp2 = (0.5 * margin) ** 2
-    zeta = params["softening"]
-    young, poisson = params["young"], params["poisson"]
+    sc.prepare(params["verlet_margin"] * float(sc.radius.min()))
     dt = sc.dt
     setup_s = time.time() - t_setup
 
-    def advance(n_steps, step):
-        return run_steps(n_steps, step, sc.n_act, sc.n_bonds, sc.n_csr,
-                         sc.ia, sc.ib, sc.state, sc.kn, sc.ks, sc.init_d, sc.tan_phi, sc.fn_max,
-                         sc.fs_max, sc.dmax, sc.shear, sc.normal, sc.force, sc.arm_a, sc.arm_b,
-                         sc.broken_mode, sc.broken_step, sc.ptr, sc.ent,
-                         sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
-                         sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia, sc.fixed_z,
-                         sc.f, sc.t, sc.pos_ref, sc.disp2,
-                         dt, params["damping"], young, poisson, sc.tan_phi_res, zeta, rebuild_disp2)
-
     t0 = time.time()
-    advance(0, 0)  # compiles, or loads from numba's cache
+    sc.warm_up()
     jit_s = time.time() - t0
 
     hist = {k: [] for k in ("step", "time", "strain", "stress", "broken_tensile", "broken_shear",
                             "kinetic_energy", "n_interactions")}
     rec = params["record_every"]
     step, next_rec = 0, rec
-    status, n_rebuild = "ok", 0
+    status = "ok"
     peak = 0.0
     t_run = time.time()
     while True:
-        done, code, n_act = advance(next_rec - step, step)
-        sc.n_act = n_act
-        step += done
-        if code == GROW:
-            sc.grow(sc.n_act + len(sc.cand_a))
-            continue
-        if code == REBUILD:
-            sc.rebuild_candidates(margin)
-            n_rebuild += 1
-        if step < next_rec:
-            continue
+        sc.advance(next_rec - step)
+        step = sc.step
         next_rec += rec
         sig = (sc.f[top_s, 2].sum() - sc.f[bot_s, 2].sum()) / (2.0 * area)
         eps = 1.0 - gauge() / h0
@@ -238,7 +220,7 @@ def run_uniaxial(positions, radii, params, attrs=None, progress=None):
         particle_steps_per_s=sc.n * step / max(wall, 1e-12), status=status,
         broken_tensile=bt, broken_shear=bs, stress_area=area, stress_area_method=area_note,
         gauge_length=h0, layer_speed=v_half, n_bottom_layer=len(bot_s), n_top_layer=len(top_s),
-        neighbour_rebuilds=n_rebuild, threads=numba.get_num_threads(), jcfpm_version=__version__,
+        neighbour_rebuilds=sc.n_rebuild, threads=numba.get_num_threads(), jcfpm_version=__version__,
     )
     # final state in input order
     a_in = sc.order[sc.ia[: sc.n_bonds]]

@@ -60,7 +60,7 @@ PARAMS = {
     "record_every": Param(100, int, "steps", "history sampling interval", 1, False),
     "verlet_margin": Param(0.1, float, "R_min", "neighbour-list margin, in units of the smallest radius", 0.0, True, 10.0, False),
     "yade_compat": Param(False, bool, "-", "use Yade's stress area (approxSectionArea) and gauge length L0"),
-    "threads": Param(0, int, "-", "numba threads (0 = all cores)", 0, False, 1024, False),
+    "threads": Param(0, int, "-", "numba threads (0 = all cores, or 1 below 5000 spheres)", 0, False, 1024, False),
 }
 
 

@@ -21,7 +21,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import contact
-from .integrate import build_csr
+from .engine import GROW, REBUILD, run_steps
+from .integrate import add_tail_forces, build_csr, gather_forces
 
 
 def pairs_within(pos, radius, factor, margin=0.0):
@@ -174,6 +175,59 @@ class Scene:
         self.flag = np.zeros(len(keys_c), dtype=np.uint8)
         self.pos_ref = self.pos.copy()
         self.disp2 = np.zeros(n)
+
+    # ------------------------------------------------------------------ time stepping
+    def prepare(self, margin):
+        """Build the neighbour list with Verlet margin ``margin`` [m]; call before :meth:`advance`."""
+        self.margin = margin
+        self.step = 0
+        self.n_rebuild = 0
+        self.rebuild_candidates(margin)
+
+    def _run(self, n_steps, damping):
+        p = self.params
+        return run_steps(n_steps, self.step, self.n_act, self.n_bonds, self.n_csr,
+                         self.ia, self.ib, self.state, self.kn, self.ks, self.init_d, self.tan_phi,
+                         self.fn_max, self.fs_max, self.dmax, self.shear, self.normal, self.force,
+                         self.arm_a, self.arm_b, self.broken_mode, self.broken_step, self.ptr, self.ent,
+                         self.cand_a, self.cand_b, self.cand_link, self.flag,
+                         self.pos, self.vel, self.angvel, self.radius, self.mass, self.inertia,
+                         self.fixed_z, self.f, self.t, self.pos_ref, self.disp2,
+                         self.dt, damping, p["young"], p["poisson"], self.tan_phi_res, p["softening"],
+                         (0.5 * self.margin) ** 2)
+
+    def advance(self, n_steps, damping=None):
+        """Advance exactly ``n_steps`` time steps (rebuilding neighbours and growing arrays as needed)."""
+        damping = self.params["damping"] if damping is None else damping
+        left = n_steps
+        while left > 0:
+            done, code, n_act = self._run(left, damping)
+            self.n_act = n_act
+            self.step += done
+            left -= done
+            if code == GROW:
+                self.grow(self.n_act + len(self.cand_a))
+            elif code == REBUILD:
+                self.rebuild_candidates(self.margin)
+                self.n_rebuild += 1
+
+    def compute_forces(self, step=0):
+        """Evaluate the contact law and sphere forces ``f``, torques ``t`` at the current
+        state without moving anything (note: updates the interactions' own state)."""
+        p = self.params
+        contact.interaction_forces(self.n_act, self.ia, self.ib, self.state, self.kn, self.ks, self.init_d,
+                                   self.tan_phi, self.fn_max, self.fs_max, self.dmax, self.shear, self.normal,
+                                   self.pos, self.vel, self.angvel, self.radius, self.dt, self.tan_phi_res,
+                                   p["softening"], step, self.n_bonds, self.broken_mode, self.broken_step,
+                                   self.force, self.arm_a, self.arm_b)
+        gather_forces(self.n, self.ptr, self.ent, self.force, self.normal, self.arm_a, self.arm_b, self.f, self.t)
+        if self.n_act > self.n_csr:
+            add_tail_forces(self.n_csr, self.n_act, self.ia, self.ib, self.force, self.normal, self.arm_a,
+                            self.arm_b, self.f, self.t)
+
+    def warm_up(self):
+        """Compile the kernels (or load them from numba's cache) without advancing."""
+        self._run(0, 0.0)
 
     # ------------------------------------------------------------------ summaries
     def coordination(self):

@@ -1,0 +1,190 @@
+"""Command line: ``jcfpm pack``, ``jcfpm simulate``, ``jcfpm inspect``.
+
+Exit codes: 0 success, 2 bad input (nothing written), 3 the run failed or diverged
+(a run file with its status is written so that nothing computed is lost).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from .io import InputError
+
+PSI_PER_PA = 1.0 / 6894.757293168
+
+
+def _fmt_mpa(pa):
+    return f"{pa / 1e6:.3f} MPa ({pa * PSI_PER_PA:.0f} psi)" if math.isfinite(pa) else "n/a"
+
+
+# ----------------------------------------------------------------------------- pack
+def cmd_pack(a):
+    from . import io, packing
+
+    box = tuple(a.box) if a.box else None
+    pos, rad, attrs = packing.make_packing(a.method, a.radius, fuzz=a.fuzz, seed=a.seed, shape=a.shape,
+                                           diameter=a.diameter, height=a.height, box=box)
+    io.write_packing(a.out, pos, rad, attrs)
+    if a.export_yade:
+        io.write_yade_text(a.export_yade, pos, rad)
+    print(f"{a.out}: {len(rad)} spheres, solid fraction {100 * attrs['solid_fraction']:.2f} %")
+    return 0
+
+
+# ----------------------------------------------------------------------------- simulate
+def cmd_simulate(a):
+    from . import io
+    from .loading import ProgressPrinter, run_uniaxial
+    from .params import parse_assignments, validate_params
+
+    params = validate_params(parse_assignments(a.param))
+    out = Path(a.out)
+    if out.exists() and not a.force:
+        raise InputError(f"--out {out}: file exists (use --force to overwrite)")
+    if not out.parent.exists():
+        raise InputError(f"--out {out}: folder {out.parent} does not exist")
+    pos, rad, pattrs = io.read_packing(a.packing)
+    if len(rad) < 10:
+        raise InputError(f"packing {a.packing}: {len(rad)} spheres; a uniaxial test needs at least 10")
+    progress = None if a.quiet else ProgressPrinter()
+    res = run_uniaxial(pos, rad, params, pattrs, progress=progress)
+    extra = {"packing": str(a.packing)}
+    for k in ("generator", "shape", "diameter", "height", "solid_fraction", "seed", "fuzz"):
+        if k in pattrs:
+            extra["packing_" + k] = pattrs[k]
+    io.write_run(out, res, extra)
+    at = res["attrs"]
+    print(f"{out}: status {at['status']}, UCS {_fmt_mpa(at['ucs'])} at strain {at['strain_at_peak']:.5f}, "
+          f"E {at['young_modulus'] / 1e9:.2f} GPa, {at['steps']} steps in {at['wall_time_s']:.1f} s "
+          f"({at['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s)")
+    return 0 if at["status"] in ("ok", "max_strain", "max_steps") else 3
+
+
+# ----------------------------------------------------------------------------- inspect
+def describe_run(run):
+    at = run["attrs"]
+    bt, bs = int(at.get("broken_tensile", 0)), int(at.get("broken_shear", 0))
+    nb = int(at.get("n_bonds_initial", 0))
+    lines = [
+        f"status               {at.get('status')}",
+        f"UCS                  {_fmt_mpa(at['ucs'])}",
+        f"strain at peak       {at['strain_at_peak']:.5f}",
+        f"Young's modulus      {at['young_modulus'] / 1e9:.3f} GPa (secant 10-50 % of peak)",
+        f"spheres              {int(at['n_particles'])}",
+        f"bonds                {nb} (coordination {at['coordination']:.2f}, gamma {at.get('gamma')})",
+        f"broken bonds         {bt + bs} ({100 * (bt + bs) / max(nb, 1):.1f} %): {bt} tensile, {bs} shear",
+        f"steps                {int(at['steps'])} x dt {at['dt']:.4g} s",
+        f"run time             {at['wall_time_s']:.1f} s ({at['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s, "
+        f"{int(at.get('threads', 1))} threads)",
+        f"stress area          {at['stress_area'] * 1e6:.1f} mm^2 ({at.get('stress_area_method')})",
+        f"gauge length         {at['gauge_length'] * 1e3:.3f} mm",
+    ]
+    return "\n".join(lines)
+
+
+def describe_packing(pos, rad, attrs, gamma):
+    import numpy as np
+
+    from .scene import pairs_within
+
+    n = len(rad)
+    nb = len(pairs_within(pos, rad, gamma))
+    lines = [f"spheres              {n}"]
+    if "solid_fraction" in attrs:
+        lines.append(f"solid fraction       {100 * float(attrs['solid_fraction']):.2f} % ({attrs.get('shape')})")
+    lines += [
+        f"radius               min {rad.min() * 1e3:.4f} mm, mean {rad.mean() * 1e3:.4f} mm, max {rad.max() * 1e3:.4f} mm",
+        f"extent               x {np.ptp(pos[:, 0]) * 1e3:.2f} mm, y {np.ptp(pos[:, 1]) * 1e3:.2f} mm, "
+        f"z {(pos[:, 2] + rad).max() * 1e3 - (pos[:, 2] - rad).min() * 1e3:.2f} mm",
+        f"coordination         {2 * nb / max(n, 1):.2f} at gamma {gamma} ({nb} bonds)",
+    ]
+    if rad.max() > rad.min():
+        h, e = np.histogram(rad, bins=8)
+        lines.append("radius histogram [mm]")
+        lines += [f"  {e[i] * 1e3:.4f}-{e[i + 1] * 1e3:.4f}  {h[i]}" for i in range(len(h))]
+    return "\n".join(lines)
+
+
+def cmd_inspect(a):
+    import h5py
+
+    from . import io
+
+    path = Path(a.file)
+    if not path.exists():
+        raise InputError(f"{path}: not found")
+    if h5py.is_hdf5(path):
+        with h5py.File(path, "r") as f:
+            kind = f.attrs.get("kind")
+    else:
+        kind = "yade-text"
+    if kind == "jcfpm-run":
+        run = io.read_run(path)
+        print(describe_run(run))
+        if a.plot is not None:
+            png = Path(a.plot) if a.plot else path.with_suffix(".png")
+            from .figures import plot_curves
+            plot_curves([(run["history"]["strain"], run["history"]["stress"], path.stem)], png)
+            print(f"figure: {png}")
+        return 0
+    pos, rad, attrs = io.read_packing(path)
+    print(describe_packing(pos, rad, attrs, a.gamma))
+    return 0
+
+
+# ----------------------------------------------------------------------------- main
+def build_parser():
+    from .params import PARAMS
+
+    p = argparse.ArgumentParser(prog="jcfpm", description=__doc__.split("\n")[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+
+    s = sub.add_parser("pack", help="generate a packing (HDF5)")
+    s.add_argument("--method", choices=["random", "hexagonal", "rsa"], default="random")
+    s.add_argument("--radius", type=float, required=True, help="sphere radius [m]")
+    s.add_argument("--fuzz", type=float, default=0.0, help="relative radius spread: R (1 ± fuzz) [-]")
+    s.add_argument("--seed", type=int, default=1)
+    s.add_argument("--shape", choices=["cylinder", "box"], default="cylinder")
+    s.add_argument("--diameter", type=float, default=0.05, help="cylinder diameter [m]")
+    s.add_argument("--height", type=float, default=0.1, help="cylinder height [m]")
+    s.add_argument("--box", type=float, nargs=3, metavar=("LX", "LY", "LZ"), help="box size [m]")
+    s.add_argument("--out", required=True, help="output packing file (HDF5)")
+    s.add_argument("--export-yade", metavar="FILE", help="also write a Yade SpherePack text file")
+    s.set_defaults(func=cmd_pack)
+
+    plist = "\n".join(f"  {k} [{v.unit}] default {v.default}: {v.description}" for k, v in PARAMS.items())
+    s = sub.add_parser("simulate", help="run a uniaxial compression test",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="parameters (--param NAME=VALUE):\n" + plist)
+    s.add_argument("--packing", required=True, help="packing: jcfpm HDF5 or Yade text (x y z r [clumpId])")
+    s.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
+    s.add_argument("--out", required=True, help="run file (HDF5)")
+    s.add_argument("--force", action="store_true", help="overwrite an existing run file")
+    s.add_argument("--quiet", action="store_true", help="no progress line")
+    s.set_defaults(func=cmd_simulate)
+
+    s = sub.add_parser("inspect", help="summarise a run file or a packing")
+    s.add_argument("file")
+    s.add_argument("--plot", nargs="?", const="", default=None, metavar="PNG",
+                   help="save the stress-strain curve (default: RUN.png)")
+    s.add_argument("--gamma", type=float, default=1.45, help="interaction range for the packing coordination")
+    s.set_defaults(func=cmd_inspect)
+    return p
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except InputError as e:
+        print(f"jcfpm {args.cmd}: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"jcfpm {args.cmd}: interrupted; no output written", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

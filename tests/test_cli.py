@@ -1,0 +1,77 @@
+"""The command line as a user runs it: simulate, inspect, errors."""
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from jcfpm import cli
+from jcfpm.io import read_yade_text, write_yade_text, InputError, read_packing
+
+
+def test_simulate_writes_documented_run_file_and_inspect_reads_it(tmp_path, reference_dir, capsys):
+    out = tmp_path / "run.h5"
+    rc = cli.main(["simulate", "--packing", str(reference_dir / "pack_small_r1.0mm.txt"),
+                   "--param", "yade_compat=true", "--param", "max_strain=0.0004", "--param", "threads=1",
+                   "--out", str(out), "--quiet"])
+    assert rc == 0 and out.exists()
+    with h5py.File(out) as f:
+        for k in ("ucs", "strain_at_peak", "young_modulus", "n_particles", "n_bonds_initial", "coordination",
+                  "steps", "dt", "wall_time_s", "particle_steps_per_s", "status", "gamma", "cohesion",
+                  "jcfpm_version", "numba_version", "git_commit"):
+            assert k in f.attrs, k
+        assert f.attrs["status"] == "max_strain"
+        assert f.attrs["n_particles"] == 1272 and f.attrs["n_bonds_initial"] == 6686
+        n = len(f["history/strain"])
+        for k in ("time", "strain", "stress", "broken_tensile", "broken_shear", "kinetic_energy"):
+            assert f["history"][k].shape == (n,), k
+        assert f["history/stress"].attrs["unit"] == "Pa"
+        assert f["final/positions"].shape == (1272, 3)
+        assert f["final/bond_ids"].shape == (6686, 2)
+    capsys.readouterr()
+    assert cli.main(["inspect", str(out), "--plot", str(tmp_path / "c.png")]) == 0
+    text = capsys.readouterr().out
+    assert "MPa" in text and "psi" in text and "tensile" in text
+    assert (tmp_path / "c.png").stat().st_size > 1000
+    # refuses to overwrite without --force
+    assert cli.main(["simulate", "--packing", str(reference_dir / "pack_small_r1.0mm.txt"),
+                     "--out", str(out), "--quiet"]) == 2
+
+
+@pytest.mark.parametrize("param, message", [
+    ("gamma=0.8", "gamma = 0.8"),
+    ("poisson=1.5", "poisson = 1.5"),
+    ("damping=1", "damping = 1"),
+    ("strain_rate=-1", "strain_rate = -1"),
+    ("cohesion=-5", "cohesion = -5"),
+    ("young=abc", "young = 'abc'"),
+    ("nonsense=3", "unknown parameter"),
+])
+def test_bad_parameters_fail_before_work_with_the_key_named(tmp_path, reference_dir, capsys, param, message):
+    out = tmp_path / "run.h5"
+    rc = cli.main(["simulate", "--packing", str(reference_dir / "pack_small_r1.0mm.txt"),
+                   "--param", param, "--out", str(out), "--quiet"])
+    assert rc == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_yade_text_roundtrip_and_line_numbered_errors(tmp_path):
+    pos = np.array([[0.0, 1e-3, 2e-3], [3e-3, 4e-3, 5e-3]])
+    rad = np.array([1e-3, 1.1e-3])
+    write_yade_text(tmp_path / "p.txt", pos, rad)
+    p2, r2 = read_yade_text(tmp_path / "p.txt")
+    assert np.array_equal(p2, pos) and np.array_equal(r2, rad)
+    bad = tmp_path / "bad.txt"
+    bad.write_text("# comment\n0 0 0 0.001 -1\n0 0 0.001\n")
+    with pytest.raises(InputError, match=r"bad.txt:3: expected 4 or 5 columns"):
+        read_packing(bad)
+    bad.write_text("0 0 0 0.001\n0 x 0 0.001\n")
+    with pytest.raises(InputError, match=r"bad.txt:2: not numeric"):
+        read_packing(bad)
+
+
+def test_console_script_help():
+    r = subprocess.run([sys.executable, "-m", "jcfpm.cli", "simulate", "--help"], capture_output=True, text=True)
+    assert r.returncode == 0 and "tensile_strength [Pa]" in r.stdout

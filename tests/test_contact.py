@@ -1,0 +1,166 @@
+"""Analytic two- and three-particle checks of the JCFPM law (thesis eq. 3.8-3.14, 4.4-4.5)."""
+import math
+
+import numpy as np
+import pytest
+
+from jcfpm import contact
+from jcfpm.params import validate_params
+from jcfpm.scene import Scene
+
+R = 1.25e-3
+
+
+def pair(d, gamma=1.45, radius=R, **kw):
+    """Two spheres on the x axis, centre distance d [m]."""
+    p = validate_params(dict(gamma=gamma, **kw))
+    return Scene(np.array([[0.0, 0, 0], [d, 0, 0]]), np.array([radius, radius]), p, spatial_sort=False)
+
+
+def test_stiffness_matches_thesis_table_4_5():
+    sc = pair(2 * R)
+    # Table 4.5 at R = 1.25 mm: kn 21.25 MN/m, ks 3.1875 MN/m
+    assert sc.kn[0] == pytest.approx(21.25e6, rel=1e-12)
+    assert sc.ks[0] == pytest.approx(3.1875e6, rel=1e-12)
+    kn, ks = contact.pair_stiffness(1e-3, 2e-3, 10e9, 30e9, 0.2, 0.1)
+    ea, eb = 10e9 * 1e-3, 30e9 * 2e-3
+    assert kn == pytest.approx(2 * ea * eb / (ea + eb), rel=1e-14)
+    assert ks == pytest.approx(2 * ea * 0.2 * eb * 0.1 / (ea * 0.2 + eb * 0.1), rel=1e-14)
+
+
+def test_bonds_within_interaction_range_only():
+    # gamma (Ra+Rb) = 1.45 * 2.5 mm = 3.625 mm
+    assert pair(3.62e-3).n_bonds == 1
+    assert pair(3.63e-3).n_bonds == 0
+    sc = pair(3.0e-3)
+    assert sc.init_d[0] == pytest.approx(2 * R - 3.0e-3)  # stress-free across the gap
+    sc.compute_forces()
+    assert np.allclose(sc.force[0], 0.0)
+
+
+def test_tensile_rupture_at_exactly_tA():
+    sc = pair(2 * R)
+    t = sc.params["tensile_strength"]
+    area = math.pi * R ** 2
+    d_t = t * area / sc.kn[0]
+    sc.pos[1, 0] = 2 * R + d_t * (1 - 1e-9)
+    sc.compute_forces()
+    assert sc.state[0] == contact.BONDED
+    assert -sc.force[0, 0] == pytest.approx(t * area, rel=1e-8)  # force on b pulls it back
+    assert sc.f[1, 0] == pytest.approx(-t * area, rel=1e-8) and sc.f[0, 0] == pytest.approx(t * area, rel=1e-8)
+    sc.pos[1, 0] = 2 * R + d_t * (1 + 1e-9)
+    sc.compute_forces(step=7)
+    assert sc.state[0] == contact.DEAD
+    assert sc.broken_mode[0] == contact.MODE_TENSILE and sc.broken_step[0] == 7
+    assert np.all(sc.f == 0.0)
+
+
+def _compressed_pair_with_shear(fs, **kw):
+    sc = pair(2 * R, **kw)
+    d0 = 1e-6
+    sc.pos[1, 0] = 2 * R - d0
+    sc.shear[0] = [0.0, fs, 0.0]
+    fn = sc.kn[0] * d0
+    return sc, fn
+
+
+def test_shear_rupture_at_exactly_mohr_coulomb():
+    p = validate_params({})
+    area = math.pi * R ** 2
+    tan_b = math.tan(math.radians(p["friction_deg"]))
+    sc, fn = _compressed_pair_with_shear(0.0)
+    cap = fn * tan_b + p["cohesion"] * area
+    sc.shear[0] = [0.0, cap * (1 - 1e-9), 0.0]
+    sc.compute_forces()
+    assert sc.state[0] == contact.BONDED
+    assert sc.force[0, 1] == pytest.approx(cap * (1 - 1e-9), rel=1e-12)
+    assert sc.force[0, 0] == pytest.approx(fn, rel=1e-6)  # compression pushes b along +n
+    sc.shear[0] = [0.0, cap * (1 + 1e-9), 0.0]
+    sc.compute_forces(step=3)
+    assert sc.state[0] == contact.FRICTIONAL
+    assert sc.broken_mode[0] == contact.MODE_SHEAR and sc.broken_step[0] == 3
+    # at the rupture step the force is capped at the cohesive limit (Yade)
+    assert np.linalg.norm(sc.shear[0]) == pytest.approx(cap, rel=1e-12)
+
+
+def test_post_rupture_friction_cap_uses_residual_angle():
+    phi_c = 20.0
+    sc, fn = _compressed_pair_with_shear(0.0, residual_friction_deg=phi_c)
+    sc.shear[0] = [0.0, 1.0e3, 0.0]  # far above any cap: breaks
+    sc.compute_forces()
+    assert sc.state[0] == contact.FRICTIONAL
+    sc.shear[0] = [0.0, 0.0, 1.0e3]
+    sc.compute_forces()
+    # eq. 3.14: Fs,max = Fn tan(phi_c), no cohesion left
+    assert np.linalg.norm(sc.shear[0]) == pytest.approx(fn * math.tan(math.radians(phi_c)), rel=1e-12)
+    # frictional contacts carry no tension: erased once D < 0
+    sc.pos[1, 0] = 2 * R + 1e-9
+    sc.compute_forces()
+    assert sc.state[0] == contact.DEAD
+
+
+def test_compression_force_is_linear_and_repulsive():
+    sc = pair(2 * R)
+    d0 = 2e-6
+    sc.pos[1, 0] = 2 * R - d0
+    sc.compute_forces()
+    # f on b = Fn n with n = +x and Fn = kn D > 0 in compression
+    assert sc.force[0, 0] == pytest.approx(sc.kn[0] * d0, rel=1e-9)
+    assert sc.f[1, 0] > 0 and sc.f[0, 0] < 0
+
+
+def test_shear_increment_from_relative_velocity():
+    sc = pair(2 * R)
+    v = 0.01
+    sc.vel[1] = [0.0, v, 0.0]
+    sc.compute_forces()
+    # dus = dt * alpha * v with alpha = (Ra+Rb)/dist = 1 at contact; force on b opposes its motion
+    assert sc.shear[0, 1] == pytest.approx(-sc.ks[0] * sc.dt * v, rel=1e-12)
+    # torque = (R - pen/2) n x (-f) on both spheres, here about +z... n = x, -f = +y -> +z
+    assert sc.t[0, 2] == pytest.approx(R * sc.ks[0] * sc.dt * v, rel=1e-12)
+    assert sc.t[1, 2] == pytest.approx(R * sc.ks[0] * sc.dt * v, rel=1e-12)
+    # rolling without slip (wa = wb = w, vb - va = 0 plus spin) gives no tangential increment
+    sc2 = pair(2 * R)
+    sc2.angvel[0] = [0, 0, 1.0]
+    sc2.angvel[1] = [0, 0, -1.0]
+    sc2.compute_forces()
+    assert np.allclose(sc2.shear[0], 0.0, atol=1e-30)
+
+
+def test_softening_zeta_extends_tensile_branch():
+    sc = pair(2 * R, softening=2.0)
+    t = sc.params["tensile_strength"]
+    area = math.pi * R ** 2
+    d_t = t * area / sc.kn[0]
+    sc.pos[1, 0] = 2 * R + 1.5 * d_t  # halfway down the softening branch
+    sc.compute_forces()
+    assert sc.state[0] == contact.BONDED
+    assert -sc.force[0, 0] == pytest.approx(0.5 * t * area, rel=1e-9)
+    sc.pos[1, 0] = 2 * R + 0.75 * d_t  # unloading along the secant
+    sc.compute_forces()
+    assert -sc.force[0, 0] == pytest.approx(0.5 * t * area * 0.75 / 1.5, rel=1e-9)
+    sc.pos[1, 0] = 2 * R + 2.0 * d_t * (1 + 1e-9)
+    sc.compute_forces()
+    assert sc.state[0] == contact.DEAD and sc.broken_mode[0] == contact.MODE_TENSILE
+
+
+def test_new_contact_forms_when_free_spheres_collide_and_they_rebound():
+    sc = pair(2.2 * R, gamma=1.0, damping=0.0, dt_safety=0.1)
+    assert sc.n_bonds == 0
+    v = 0.5
+    sc.vel[0] = [v, 0, 0]
+    sc.vel[1] = [-v, 0, 0]
+    sc.prepare(0.5 * R)
+    seen = False
+    for _ in range(4000):
+        sc.advance(10)
+        if sc.n_act and np.any(sc.state[: sc.n_act] == contact.FRICTIONAL):
+            seen = True
+        if seen and sc.vel[0, 0] < 0:
+            break
+    assert seen, "no contact formed"
+    sc.advance(200)  # let them separate fully
+    assert np.all(sc.state[: sc.n_act] == contact.DEAD)
+    # the contact is stress-free at detection and linear: an elastic rebound
+    assert sc.vel[0, 0] == pytest.approx(-v, rel=2e-2)
+    assert sc.vel[1, 0] == pytest.approx(v, rel=2e-2)

@@ -1,0 +1,100 @@
+"""Integration: Cundall damping formula, energy and momentum conservation, fixed axial DOF."""
+import math
+
+import numpy as np
+import pytest
+
+from jcfpm import integrate
+from jcfpm.params import validate_params
+from jcfpm.scene import Scene
+
+R = 1.25e-3
+
+
+def test_damping_formula_matches_yade_cundall_2nd_order():
+    m, dt, lam = 2.0, 1e-3, 0.4
+    # accelerating (a and v + dt a / 2 same sign): |a| reduced by (1 - lambda)
+    assert integrate.damped_acceleration(4.0, m, 1.0, dt, lam) == pytest.approx(2.0 * (1 - lam))
+    # decelerating: |a| increased by (1 + lambda)
+    assert integrate.damped_acceleration(4.0, m, -1.0, dt, lam) == pytest.approx(2.0 * (1 + lam))
+    # v + dt a / 2 = 0: sign(0) = 0, no damping
+    assert integrate.damped_acceleration(4.0, m, -1e-3, dt, lam) == pytest.approx(2.0)
+    # the half-step velocity decides, not v alone: v = -5e-4, v + dt a/2 = +5e-4 > 0
+    assert integrate.damped_acceleration(4.0, m, -5e-4, dt, lam) == pytest.approx(2.0 * (1 - lam))
+
+
+def test_leapfrog_step_and_blocked_axial_dof():
+    n = 2
+    f = np.array([[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]])
+    t = np.array([[0.5, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    pos = np.zeros((n, 3))
+    vel = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -0.7]])
+    w = np.zeros((n, 3))
+    mass = np.array([2.0, 2.0])
+    inertia = np.array([0.1, 0.1])
+    fixed = np.array([0, 1], dtype=np.uint8)
+    dt, lam = 1e-2, 0.0
+    mx = integrate.leapfrog(n, f, t, pos, vel, w, mass, inertia, fixed, dt, lam, np.zeros((n, 3)), np.zeros(n))
+    assert np.allclose(vel[0], [0.005, 0.01, 0.015])
+    assert np.allclose(pos[0], dt * vel[0])
+    assert vel[1, 2] == -0.7 and pos[1, 2] == pytest.approx(-0.7 * dt)  # imposed axial velocity kept
+    assert np.allclose(vel[1, :2], [0.005, 0.01])  # free laterally
+    assert w[0, 0] == pytest.approx(dt * 0.5 / 0.1)
+    assert mx == pytest.approx(max(np.sum(pos ** 2, axis=1)))
+
+
+def _kinetic(sc, v):
+    return 0.5 * np.sum(sc.mass * np.sum(v ** 2, axis=1)) + 0.5 * np.sum(sc.inertia * np.sum(sc.angvel ** 2, axis=1))
+
+
+def test_undamped_bonded_pair_conserves_energy():
+    p = validate_params(dict(damping=0.0, dt_safety=0.05))
+    sc = Scene(np.array([[0.0, 0, 0], [2 * R, 0, 0]]), np.array([R, R]), p, spatial_sort=False)
+    v = 0.05  # opening 2 v / omega ~ 0.4 of the tensile limit
+    sc.vel[0] = [-v, 0.01 * v, 0]
+    sc.vel[1] = [v, -0.01 * v, 0]
+    sc.prepare(0.1 * R)
+    energies = []
+    e0 = 0.5 * np.sum(sc.mass) * v ** 2 * (1 + 1e-4)
+    for _ in range(400):
+        # leapfrog: positions at step n, velocities at n -+ 1/2; pair x_n with (v_n-1/2 + v_n+1/2)/2
+        v_old = sc.vel.copy()
+        pe = sc.elastic_energy()
+        sc.advance(1)
+        energies.append(pe + _kinetic(sc, 0.5 * (v_old + sc.vel)))
+    assert sc.state[0] == 1, "the bond must stay intact in this test"
+    energies = np.array(energies)
+    assert np.max(np.abs(energies / e0 - 1)) < 5e-3
+    # no drift over ~ 6 periods
+    assert abs(energies[-50:].mean() / energies[:50].mean() - 1) < 1e-3
+
+
+def test_undamped_cluster_conserves_linear_momentum():
+    rng = np.random.default_rng(3)
+    # a small cubic lattice, jittered, bonded at gamma = 1.45, random velocities
+    g = np.stack(np.meshgrid(*[np.arange(3)] * 3, indexing="ij"), -1).reshape(-1, 3) * 2.05 * R
+    pos = g + rng.normal(scale=0.05 * R, size=g.shape)
+    p = validate_params(dict(damping=0.0))
+    sc = Scene(pos, np.full(len(pos), R), p)
+    assert sc.n_bonds > 50
+    sc.vel[:] = rng.normal(scale=0.05, size=sc.vel.shape)
+    sc.angvel[:] = rng.normal(scale=20.0, size=sc.vel.shape)
+    p0 = (sc.mass[:, None] * sc.vel).sum(axis=0)
+    sc.prepare(0.1 * R)
+    sc.advance(300)
+    p1 = (sc.mass[:, None] * sc.vel).sum(axis=0)
+    scale = np.sum(sc.mass[:, None] * np.abs(sc.vel))
+    assert np.all(np.abs(p1 - p0) < 1e-12 * scale)
+    # and the bonds did carry force (otherwise the test is empty)
+    assert np.max(np.abs(sc.force[: sc.n_act])) > 0
+
+
+def test_damping_dissipates_energy():
+    p = validate_params(dict(damping=0.4))
+    sc = Scene(np.array([[0.0, 0, 0], [2 * R, 0, 0]]), np.array([R, R]), p, spatial_sort=False)
+    sc.vel[1] = [0.05, 0, 0]
+    ke0 = sc.kinetic_energy()
+    sc.prepare(0.1 * R)
+    sc.advance(200)
+    assert _kinetic(sc, sc.vel) + sc.elastic_energy() < 0.05 * ke0
+    assert math.isfinite(sc.kinetic_energy())

@@ -1,0 +1,83 @@
+"""The uniaxial scene against Yade on the same packing (the stored reference curves)."""
+import json
+
+import numba
+import numpy as np
+import pytest
+
+from jcfpm.analysis import curve_summary, relative_differences
+from jcfpm.io import read_packing
+from jcfpm.loading import loaded_layers, run_uniaxial, yade_section_area
+from jcfpm.params import validate_params
+
+
+@pytest.fixture(scope="module")
+def small(request):
+    from conftest import REFERENCE
+    if not REFERENCE.exists():
+        pytest.skip("Yade reference data not found")
+    pos, rad, attrs = read_packing(REFERENCE / "pack_small_r1.0mm.txt")
+    ref = json.load(open(REFERENCE / "uniax_small_r1.0mm_g1.45.json"))
+    return pos, rad, attrs, ref
+
+
+def test_layers_area_and_gauge_match_yade(small):
+    pos, rad, _, ref = small
+    bottom, top = loaded_layers(pos, rad)
+    assert list(np.flatnonzero(bottom)) == ref["neg_ids"]
+    assert list(np.flatnonzero(top)) == ref["pos_ids"]
+    assert yade_section_area(pos, rad) == pytest.approx(ref["area_m2"], rel=1e-12)
+    L0 = pos[ref["pos_ids"][0], 2] - pos[ref["neg_ids"][0], 2]
+    assert L0 == pytest.approx(ref["L0_m"], rel=1e-6)
+
+
+def test_small_specimen_curve_lies_on_yade(small):
+    """Tolerances from the reference README's noise table for this specimen (harmless
+    numerical changes move Yade's own UCS by ~2 % and strain at peak by ~7 %); the
+    initial slope moves far less and is held to 1 %."""
+    pos, rad, attrs, ref = small
+    res = run_uniaxial(pos, rad, validate_params(dict(yade_compat=True, threads=1)), attrs)
+    at = res["attrs"]
+    assert at["status"] == "ok"
+    assert at["n_bonds_initial"] == ref["bonds_initial"]
+    assert at["dt"] == pytest.approx(ref["dt"], rel=1e-12)
+    yade = curve_summary(ref["history"]["strain"], ref["history"]["stress"])
+    rel = relative_differences(at, yade)
+    assert abs(rel["young_modulus"]) < 0.01, rel
+    assert abs(rel["ucs"]) < 0.03, rel
+    assert abs(rel["strain_at_peak"]) < 0.08, rel
+    # the curve, not only three numbers: before the first cracks (strain < 0.3 of the peak
+    # strain) the same physics gives the same stress to round-off level (measured 1e-5 of
+    # the peak); up to 0.7 of the peak strain, where cracking starts, within 3 % of the peak
+    h = res["history"]
+    ys = np.interp(h["strain"], ref["history"]["strain"], ref["history"]["stress"])
+    elastic = h["strain"] < 0.3 * yade["strain_at_peak"]
+    assert np.max(np.abs(h["stress"][elastic] - ys[elastic])) < 1e-4 * yade["ucs"]
+    rising = h["strain"] < 0.7 * yade["strain_at_peak"]
+    assert np.max(np.abs(h["stress"][rising] - ys[rising])) < 0.03 * yade["ucs"]
+    # bookkeeping: bonds broken by mode add up, history arrays have equal length
+    assert at["broken_tensile"] + at["broken_shear"] == int(np.count_nonzero(res["final"]["bond_broken"]))
+    assert len({len(v) for v in h.values()}) == 1
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
+def test_result_is_bitwise_independent_of_thread_count(small):
+    pos, rad, attrs, _ = small
+    runs = [run_uniaxial(pos, rad, validate_params(dict(threads=k, max_strain=6e-4)), attrs) for k in (1, 2)]
+    assert runs[1]["attrs"]["threads"] == 2
+    for key in ("stress", "strain", "kinetic_energy", "broken_tensile"):
+        assert np.array_equal(runs[0]["history"][key], runs[1]["history"][key]), key
+    assert np.array_equal(runs[0]["final"]["positions"], runs[1]["final"]["positions"])
+
+
+def test_default_definitions_use_nominal_area(small):
+    pos, rad, attrs, _ = small
+    res = run_uniaxial(pos, rad, validate_params(dict(max_strain=2e-4)), attrs)
+    at = res["attrs"]
+    assert at["status"] == "max_strain"
+    assert "estimated" in at["stress_area_method"]
+    # 20 mm cylinder: nominal area pi D^2 / 4 with D estimated from the sphere extent
+    assert at["stress_area"] == pytest.approx(np.pi * 0.02 ** 2 / 4, rel=0.03)
+    # strain = rate * time, exactly (the layers move at the imposed speed)
+    h = res["history"]
+    assert np.allclose(h["strain"], 0.5 * h["time"], rtol=1e-9)
