@@ -25,6 +25,9 @@ interaction between spheres a and b (normal ``n`` from a to b):
 - a frictional (broken or never bonded) contact is erased as soon as ``D < 0``;
 - force on b ``f = Fn n + Fs``, on a ``-f``; torque on body k ``(Rk - pen/2) n x (-f)``.
 
+One material (the thesis' case): stiffness, strengths and friction are derived from
+the radii and the interaction state in the kernel, not stored per interaction.
+
 Interaction ``state``: 0 erased, 1 cohesive bond, 2 frictional contact.
 """
 import numpy as np
@@ -54,25 +57,28 @@ def pair_stiffness(ra, rb, young_a, young_b, poisson_a, poisson_b):
 
 
 @njit(**JIT_FLAGS)
-def _zero(force, arm_a, arm_b, k):
+def _zero(force, pen_out, k):
     force[k, 0] = 0.0
     force[k, 1] = 0.0
     force[k, 2] = 0.0
-    arm_a[k] = 0.0
-    arm_b[k] = 0.0
+    pen_out[k] = 0.0
 
 
 @njit(**PAR_FLAGS)
-def interaction_forces(n_act, ia, ib, state, kn, ks, init_d, tan_phi, fn_max, fs_max,
-                       dmax, shear, normal, pos, vel, angvel, radius, dt, tan_phi_res,
-                       zeta, step, n_bonds, broken_mode, broken_step, force, arm_a, arm_b):
+def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
+                       radius, dt, young, poisson, t_strength, cohesion, tan_b, tan_c,
+                       zeta, step, n_bonds, broken_mode, broken_step, force, pen_out):
     """Evaluate the JCFPM law on interactions ``0..n_act-1`` (one step).
 
-    Updates each interaction's own state (``state``, ``shear`` (m,3) [N], ``normal``
-    (m,3), ``dmax`` [m], breakage records of bonds ``k < n_bonds``) and writes its
-    force on b, ``force`` (m,3) [N], and lever arms ``arm_a``, ``arm_b`` [m].
-    Each iteration touches only its own interaction: no shared writes, so the result
-    does not depend on thread scheduling.
+    One material: ``kn``, ``ks`` (eq. 4.4-4.5), ``fn_max = t A``, ``fs_max = c A`` and
+    ``tan(phi)`` follow from the radii and the state (bond: ``tan_b``, frictional:
+    ``tan_c``), so they are computed here rather than stored: the kernel is limited
+    by memory traffic.  Updates each interaction's own state (``state``, ``shear``
+    (m,3) [N], ``normal`` (m,3), ``dmax`` [m], breakage records of bonds
+    ``k < n_bonds``) and writes its force on b, ``force`` (m,3) [N], and the
+    penetration ``pen_out`` [m] (lever arm of sphere i: ``R_i - pen/2``).  Each
+    iteration touches only its own interaction: no shared writes, so the result does
+    not depend on thread scheduling.
     """
     for k in prange(n_act):
         st = state[k]
@@ -86,34 +92,45 @@ def interaction_forces(n_act, ia, ib, state, kn, ks, init_d, tan_phi, fn_max, fs
         dy = pos[b, 1] - pos[a, 1]
         dz = pos[b, 2] - pos[a, 2]
         dist = np.sqrt(dx * dx + dy * dy + dz * dz)
-        nx = dx / dist
-        ny = dy / dist
-        nz = dz / dist
+        inv = 1.0 / dist  # one division on the critical path instead of four
+        nx = dx * inv
+        ny = dy * inv
+        nz = dz * inv
         pen = ra + rb - dist
         d = pen - init_d[k]
-        knk = kn[k]
+        knk = 2.0 * young * ra * rb / (ra + rb)
+        if st == BONDED:
+            rmin = min(ra, rb)
+            area = np.pi * rmin * rmin
+            fn_max = t_strength * area
+            fs_max = cohesion * area
+            tan_phi = tan_b
+        else:
+            fn_max = 0.0
+            fs_max = 0.0
+            tan_phi = tan_c
         if d < 0.0:
             if st != BONDED:
                 state[k] = DEAD
-                _zero(force, arm_a, arm_b, k)
+                _zero(force, pen_out, k)
                 continue
-            if fn_max[k] > 0.0 and -d > zeta * fn_max[k] / knk:
+            if fn_max > 0.0 and -d > zeta * fn_max / knk:
                 state[k] = DEAD
                 if k < n_bonds:
                     broken_mode[k] = MODE_TENSILE
                     broken_step[k] = step
-                _zero(force, arm_a, arm_b, k)
+                _zero(force, pen_out, k)
                 continue
         fn = knk * d
         if d < 0.0 and zeta > 1.0:
             # softening branch (eq. 3.11), with secant unloading from the largest opening
-            dt_el = fn_max[k] / knk
+            dt_el = fn_max / knk
             u = -d
             if u > dmax[k]:
                 dmax[k] = u
             um = dmax[k]
             if um > dt_el:
-                env = fn_max[k] * (zeta * dt_el - um) / ((zeta - 1.0) * dt_el)
+                env = fn_max * (zeta * dt_el - um) / ((zeta - 1.0) * dt_el)
                 fn = -env * u / um
 
         # rotate the stored shear force into the current contact plane (ScGeom::rotate)
@@ -145,7 +162,7 @@ def interaction_forces(n_act, ia, ib, state, kn, ks, init_d, tan_phi, fn_max, fs
         sz -= cz
 
         # incremental shear displacement at the contact point (ScGeom::getIncidentVel)
-        alpha = (ra + rb) / dist
+        alpha = (ra + rb) * inv
         wa0 = angvel[a, 0]
         wa1 = angvel[a, 1]
         wa2 = angvel[a, 2]
@@ -160,15 +177,17 @@ def interaction_forces(n_act, ia, ib, state, kn, ks, init_d, tan_phi, fn_max, fs
         rvy = alpha * (vel[b, 1] - vel[a, 1]) - (qz * nx - qx * nz)
         rvz = alpha * (vel[b, 2] - vel[a, 2]) - (qx * ny - qy * nx)
         rn = rvx * nx + rvy * ny + rvz * nz
-        ksdt = ks[k] * dt
+        ksdt = poisson * knk * dt
         sx -= ksdt * (rvx - rn * nx)
         sy -= ksdt * (rvy - rn * ny)
         sz -= ksdt * (rvz - rn * nz)
 
         # Mohr-Coulomb cap (eq. 3.13 bonded, eq. 3.14 frictional)
-        fs_cap = fs_max[k] + fn * tan_phi[k]
-        fs_norm = np.sqrt(sx * sx + sy * sy + sz * sz)
-        if fs_norm > fs_cap:
+        fs_cap = fs_max + fn * tan_phi
+        fs2 = sx * sx + sy * sy + sz * sz
+        # |Fs| > cap, without a square root in the common (elastic) case
+        if fs_cap < 0.0 or fs2 > fs_cap * fs_cap:
+            fs_norm = np.sqrt(fs2)
             if fs_norm != 0.0:
                 scale = fs_cap / fs_norm
                 sx *= scale
@@ -182,12 +201,9 @@ def interaction_forces(n_act, ia, ib, state, kn, ks, init_d, tan_phi, fn_max, fs
                 if k < n_bonds:
                     broken_mode[k] = MODE_SHEAR
                     broken_step[k] = step
-                fs_max[k] = 0.0
-                fn_max[k] = 0.0
-                tan_phi[k] = tan_phi_res
                 if d < 0.0:
                     state[k] = DEAD
-                    _zero(force, arm_a, arm_b, k)
+                    _zero(force, pen_out, k)
                     continue
                 state[k] = FRICTIONAL
 
@@ -200,8 +216,7 @@ def interaction_forces(n_act, ia, ib, state, kn, ks, init_d, tan_phi, fn_max, fs
         force[k, 0] = fn * nx + sx
         force[k, 1] = fn * ny + sy
         force[k, 2] = fn * nz + sz
-        arm_a[k] = ra - 0.5 * pen
-        arm_b[k] = rb - 0.5 * pen
+        pen_out[k] = pen
 
 
 @njit(**PAR_FLAGS)
@@ -230,9 +245,8 @@ def mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag):
 
 
 @njit(**JIT_FLAGS)
-def append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state, kn, ks,
-                        init_d, tan_phi, fn_max, fs_max, dmax, shear, normal, pos, radius,
-                        young, poisson, tan_phi_res):
+def append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
+                        init_d, dmax, shear, normal, pos, radius):
     """Append the flagged candidates as frictional contacts (in candidate order).
 
     A new contact is stress-free at detection (``init_d`` = its penetration) and uses
@@ -260,13 +274,7 @@ def append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state, k
         ia[k] = a
         ib[k] = b
         state[k] = FRICTIONAL
-        knk, ksk = pair_stiffness(radius[a], radius[b], young, young, poisson, poisson)
-        kn[k] = knk
-        ks[k] = ksk
         init_d[k] = radius[a] + radius[b] - dist
-        tan_phi[k] = tan_phi_res
-        fn_max[k] = 0.0
-        fs_max[k] = 0.0
         dmax[k] = 0.0
         shear[k, 0] = 0.0
         shear[k, 1] = 0.0

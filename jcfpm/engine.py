@@ -20,11 +20,10 @@ GROW = 2
 
 @njit(**JIT_FLAGS)
 def run_steps(n_steps, step0, n_act, n_bonds, n_csr,
-              ia, ib, state, kn, ks, init_d, tan_phi, fn_max, fs_max, dmax, shear, normal,
-              force, arm_a, arm_b, broken_mode, broken_step, ptr, ent,
-              cand_a, cand_b, cand_link, flag,
+              ia, ib, state, init_d, dmax, shear, normal, force, pen,
+              broken_mode, broken_step, ptr, ent, cand_a, cand_b, cand_link, flag,
               pos, vel, angvel, radius, mass, inertia, fixed_z, f, t, pos_ref, disp2,
-              dt, damping, young, poisson, tan_phi_res, zeta, rebuild_disp2):
+              dt, damping, young, poisson, t_strength, cohesion, tan_b, tan_c, zeta, rebuild_disp2):
     """Advance ``n_steps`` steps from step number ``step0``.
 
     Returns ``(steps_done, code, n_act)``; see the module docstring for ``code``.
@@ -33,18 +32,17 @@ def run_steps(n_steps, step0, n_act, n_bonds, n_csr,
     for s in range(n_steps):
         n_new = mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag)
         if n_new > 0:
-            r = append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state, kn, ks,
-                                    init_d, tan_phi, fn_max, fs_max, dmax, shear, normal, pos, radius,
-                                    young, poisson, tan_phi_res)
+            r = append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
+                                    init_d, dmax, shear, normal, pos, radius)
             if r < 0:
                 return s, GROW, n_act
             n_act = r
-        interaction_forces(n_act, ia, ib, state, kn, ks, init_d, tan_phi, fn_max, fs_max, dmax,
-                           shear, normal, pos, vel, angvel, radius, dt, tan_phi_res, zeta,
-                           step0 + s, n_bonds, broken_mode, broken_step, force, arm_a, arm_b)
-        gather_forces(n, ptr, ent, force, normal, arm_a, arm_b, f, t)
+        interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
+                           radius, dt, young, poisson, t_strength, cohesion, tan_b, tan_c,
+                           zeta, step0 + s, n_bonds, broken_mode, broken_step, force, pen)
+        gather_forces(n, ptr, ent, force, normal, pen, radius, f, t)
         if n_act > n_csr:
-            add_tail_forces(n_csr, n_act, ia, ib, force, normal, arm_a, arm_b, f, t)
+            add_tail_forces(n_csr, n_act, ia, ib, force, normal, pen, radius, f, t)
         mx = leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed_z, dt, damping, pos_ref, disp2)
         if mx > rebuild_disp2:
             return s + 1, REBUILD, n_act

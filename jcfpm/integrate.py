@@ -31,7 +31,7 @@ def build_csr(n, n_act, ia, ib):
         cnt[i + 1] += cnt[i]
     ptr = cnt.copy()
     fill = cnt[:n].copy()
-    ent = np.empty(ptr[n], dtype=np.int64)
+    ent = np.empty(ptr[n], dtype=np.int32)
     for k in range(n_act):
         a = ia[k]
         b = ib[k]
@@ -43,7 +43,7 @@ def build_csr(n, n_act, ia, ib):
 
 
 @njit(**PAR_FLAGS)
-def gather_forces(n, ptr, ent, force, normal, arm_a, arm_b, f_out, t_out):
+def gather_forces(n, ptr, ent, force, normal, pen, radius, f_out, t_out):
     """Sum interaction forces and torques onto spheres (fixed order, see module doc)."""
     for i in prange(n):
         fx = 0.0
@@ -52,13 +52,14 @@ def gather_forces(n, ptr, ent, force, normal, arm_a, arm_b, f_out, t_out):
         tx = 0.0
         ty = 0.0
         tz = 0.0
+        ri = radius[i]
         for e in range(ptr[i], ptr[i + 1]):
             k = ent[e]
             if k >= 0:
                 gx = -force[k, 0]
                 gy = -force[k, 1]
                 gz = -force[k, 2]
-                arm = arm_a[k]
+                arm = ri - 0.5 * pen[k]
                 # torque = arm n x (-f); here g = -f
                 nx = normal[k, 0]
                 ny = normal[k, 1]
@@ -74,7 +75,7 @@ def gather_forces(n, ptr, ent, force, normal, arm_a, arm_b, f_out, t_out):
                 gx = -force[k, 0]
                 gy = -force[k, 1]
                 gz = -force[k, 2]
-                arm = arm_b[k]
+                arm = ri - 0.5 * pen[k]
                 nx = normal[k, 0]
                 ny = normal[k, 1]
                 nz = normal[k, 2]
@@ -93,7 +94,7 @@ def gather_forces(n, ptr, ent, force, normal, arm_a, arm_b, f_out, t_out):
 
 
 @njit(**JIT_FLAGS)
-def add_tail_forces(n_csr, n_act, ia, ib, force, normal, arm_a, arm_b, f_out, t_out):
+def add_tail_forces(n_csr, n_act, ia, ib, force, normal, pen, radius, f_out, t_out):
     """Add interactions n_csr..n_act-1 (not yet in the CSR), serially in index order."""
     for k in range(n_csr, n_act):
         a = ia[k]
@@ -113,12 +114,14 @@ def add_tail_forces(n_csr, n_act, ia, ib, force, normal, arm_a, arm_b, f_out, t_
         f_out[b, 0] -= gx
         f_out[b, 1] -= gy
         f_out[b, 2] -= gz
-        t_out[a, 0] += arm_a[k] * cx
-        t_out[a, 1] += arm_a[k] * cy
-        t_out[a, 2] += arm_a[k] * cz
-        t_out[b, 0] += arm_b[k] * cx
-        t_out[b, 1] += arm_b[k] * cy
-        t_out[b, 2] += arm_b[k] * cz
+        arm_a = radius[a] - 0.5 * pen[k]
+        arm_b = radius[b] - 0.5 * pen[k]
+        t_out[a, 0] += arm_a * cx
+        t_out[a, 1] += arm_a * cy
+        t_out[a, 2] += arm_a * cz
+        t_out[b, 0] += arm_b * cx
+        t_out[b, 1] += arm_b * cy
+        t_out[b, 2] += arm_b * cz
 
 
 @njit(**JIT_FLAGS)

@@ -5,11 +5,12 @@ Spheres (n of them): ``pos`` (n,3) [m], ``vel`` (n,3) [m/s], ``angvel`` (n,3) [r
 Spheres are stored in a spatial (cell) order for memory locality; ``order[i]`` is
 the index in the input packing of stored sphere ``i``.
 
-Interactions (capacity m, ``n_act`` used): pair ``ia < ib``, ``state`` (0 erased,
-1 bond, 2 frictional), ``kn``, ``ks`` [N/m], ``init_d`` [m], ``tan_phi`` [-],
-``fn_max`` = t A [N], ``fs_max`` = c A [N], ``dmax`` [m] (largest softening opening),
-``shear`` (m,3) [N], ``normal`` (m,3) [-], and the last evaluated force on b
-``force`` (m,3) [N] with lever arms ``arm_a``, ``arm_b`` [m].  The first ``n_bonds``
+Interactions (capacity m, ``n_act`` used): pair ``ia < ib`` (int32), ``state`` (0
+erased, 1 bond, 2 frictional), ``init_d`` [m], ``dmax`` [m] (largest softening
+opening), ``shear`` (m,3) [N], ``normal`` (m,3) [-], and the last evaluated force on b
+``force`` (m,3) [N] with the penetration ``pen`` [m].  Stiffness ``kn``, ``ks`` [N/m]
+and strengths follow from the radii (one material) and are available as properties
+for inspection.  The first ``n_bonds``
 slots are the bonds made at step 0 (thesis eq. 4.3: distance <= gamma (Ra+Rb)); they
 never move, so ``broken_mode`` / ``broken_step`` (n_bonds,) record each bond's fate.
 """
@@ -74,7 +75,8 @@ class Scene:
         self.f = np.zeros((n, 3))
         self.t = np.zeros((n, 3))
         self.dt = params["dt_safety"] * float(np.min(self.radius * math.sqrt(rho / params["young"])))
-        self.tan_phi_res = math.tan(math.radians(params["residual_friction_deg"]))
+        self.tan_b = math.tan(math.radians(params["friction_deg"]))
+        self.tan_c = math.tan(math.radians(params["residual_friction_deg"]))
         self._make_bonds()
 
     # ------------------------------------------------------------------ bonds
@@ -92,20 +94,9 @@ class Scene:
         self.state[:nb] = contact.BONDED
         ra = self.radius[a]
         rb = self.radius[b]
-        e, nu = p["young"], p["poisson"]
-        # eq. 4.4-4.5 (one material)
-        ea, eb = e * ra, e * rb
-        self.kn[:nb] = 2 * ea * eb / (ea + eb)
-        sa, sb = ea * nu, eb * nu
-        self.ks[:nb] = 2 * sa * sb / (sa + sb)
         dvec = self.pos[b] - self.pos[a]
         dist = np.sqrt(np.sum(dvec ** 2, axis=1))
         self.init_d[:nb] = ra + rb - dist
-        area = math.pi * np.minimum(ra, rb) ** 2
-        self.bond_area = area
-        self.fn_max[:nb] = p["tensile_strength"] * area
-        self.fs_max[:nb] = p["cohesion"] * area
-        self.tan_phi[:nb] = math.tan(math.radians(p["friction_deg"]))
         self.normal[:nb] = dvec / dist[:, None]
         self.n_act = nb
         self.broken_mode = np.zeros(nb, dtype=np.int8)
@@ -113,16 +104,26 @@ class Scene:
         self.rebuild_csr()
 
     def _alloc(self, cap):
-        self.ia = np.zeros(cap, dtype=np.int64)
-        self.ib = np.zeros(cap, dtype=np.int64)
+        self.ia = np.zeros(cap, dtype=np.int32)
+        self.ib = np.zeros(cap, dtype=np.int32)
         self.state = np.zeros(cap, dtype=np.int8)
-        for name in ("kn", "ks", "init_d", "tan_phi", "fn_max", "fs_max", "dmax", "arm_a", "arm_b"):
+        for name in ("init_d", "dmax", "pen"):
             setattr(self, name, np.zeros(cap))
         for name in ("shear", "normal", "force"):
             setattr(self, name, np.zeros((cap, 3)))
 
-    INTER_ARRAYS = ("ia", "ib", "state", "kn", "ks", "init_d", "tan_phi", "fn_max", "fs_max",
-                    "dmax", "arm_a", "arm_b", "shear", "normal", "force")
+    INTER_ARRAYS = ("ia", "ib", "state", "init_d", "dmax", "pen", "shear", "normal", "force")
+
+    @property
+    def kn(self):
+        """Normal stiffness of interactions 0..n_act-1 [N/m] (eq. 4.4)."""
+        ra, rb = self.radius[self.ia[: self.n_act]], self.radius[self.ib[: self.n_act]]
+        return 2.0 * self.params["young"] * ra * rb / (ra + rb)
+
+    @property
+    def ks(self):
+        """Shear stiffness [N/m] (eq. 4.5, one material: nu kn)."""
+        return self.params["poisson"] * self.kn
 
     def grow(self, need):
         """Enlarge the interaction capacity to at least ``need`` slots."""
@@ -157,12 +158,12 @@ class Scene:
         self.compact()
         self.rebuild_csr()
         cand = pairs_within(self.pos, self.radius, 1.0, margin)
-        self.cand_a = np.ascontiguousarray(cand[:, 0])
-        self.cand_b = np.ascontiguousarray(cand[:, 1])
+        self.cand_a = np.ascontiguousarray(cand[:, 0], dtype=np.int32)
+        self.cand_b = np.ascontiguousarray(cand[:, 1], dtype=np.int32)
         n = self.n
-        keys_c = self.cand_a * n + self.cand_b
+        keys_c = self.cand_a.astype(np.int64) * n + self.cand_b
         live = np.flatnonzero(self.state[: self.n_act] != contact.DEAD)
-        keys_i = self.ia[live] * n + self.ib[live]
+        keys_i = self.ia[live].astype(np.int64) * n + self.ib[live]
         srt = np.argsort(keys_i, kind="stable")
         keys_sorted = keys_i[srt]
         loc = np.searchsorted(keys_sorted, keys_c)
@@ -187,14 +188,13 @@ class Scene:
     def _run(self, n_steps, damping):
         p = self.params
         return run_steps(n_steps, self.step, self.n_act, self.n_bonds, self.n_csr,
-                         self.ia, self.ib, self.state, self.kn, self.ks, self.init_d, self.tan_phi,
-                         self.fn_max, self.fs_max, self.dmax, self.shear, self.normal, self.force,
-                         self.arm_a, self.arm_b, self.broken_mode, self.broken_step, self.ptr, self.ent,
+                         self.ia, self.ib, self.state, self.init_d, self.dmax, self.shear, self.normal,
+                         self.force, self.pen, self.broken_mode, self.broken_step, self.ptr, self.ent,
                          self.cand_a, self.cand_b, self.cand_link, self.flag,
                          self.pos, self.vel, self.angvel, self.radius, self.mass, self.inertia,
                          self.fixed_z, self.f, self.t, self.pos_ref, self.disp2,
-                         self.dt, damping, p["young"], p["poisson"], self.tan_phi_res, p["softening"],
-                         (0.5 * self.margin) ** 2)
+                         self.dt, damping, p["young"], p["poisson"], p["tensile_strength"], p["cohesion"],
+                         self.tan_b, self.tan_c, p["softening"], (0.5 * self.margin) ** 2)
 
     def advance(self, n_steps, damping=None):
         """Advance exactly ``n_steps`` time steps (rebuilding neighbours and growing arrays as needed)."""
@@ -215,15 +215,15 @@ class Scene:
         """Evaluate the contact law and sphere forces ``f``, torques ``t`` at the current
         state without moving anything (note: updates the interactions' own state)."""
         p = self.params
-        contact.interaction_forces(self.n_act, self.ia, self.ib, self.state, self.kn, self.ks, self.init_d,
-                                   self.tan_phi, self.fn_max, self.fs_max, self.dmax, self.shear, self.normal,
-                                   self.pos, self.vel, self.angvel, self.radius, self.dt, self.tan_phi_res,
-                                   p["softening"], step, self.n_bonds, self.broken_mode, self.broken_step,
-                                   self.force, self.arm_a, self.arm_b)
-        gather_forces(self.n, self.ptr, self.ent, self.force, self.normal, self.arm_a, self.arm_b, self.f, self.t)
+        contact.interaction_forces(self.n_act, self.ia, self.ib, self.state, self.init_d, self.dmax,
+                                   self.shear, self.normal, self.pos, self.vel, self.angvel, self.radius,
+                                   self.dt, p["young"], p["poisson"], p["tensile_strength"], p["cohesion"],
+                                   self.tan_b, self.tan_c, p["softening"], step, self.n_bonds,
+                                   self.broken_mode, self.broken_step, self.force, self.pen)
+        gather_forces(self.n, self.ptr, self.ent, self.force, self.normal, self.pen, self.radius, self.f, self.t)
         if self.n_act > self.n_csr:
-            add_tail_forces(self.n_csr, self.n_act, self.ia, self.ib, self.force, self.normal, self.arm_a,
-                            self.arm_b, self.f, self.t)
+            add_tail_forces(self.n_csr, self.n_act, self.ia, self.ib, self.force, self.normal, self.pen,
+                            self.radius, self.f, self.t)
 
     def warm_up(self):
         """Compile the kernels (or load them from numba's cache) without advancing."""
@@ -246,7 +246,8 @@ class Scene:
         dist = np.sqrt(np.sum((self.pos[b] - self.pos[a]) ** 2, axis=1))
         d = self.radius[a] + self.radius[b] - dist - self.init_d[k]
         fs2 = np.sum(self.shear[k] ** 2, axis=1)
-        return float(0.5 * np.sum(self.kn[k] * d ** 2) + 0.5 * np.sum(fs2 / self.ks[k]))
+        kn = self.kn[k]
+        return float(0.5 * np.sum(kn * d ** 2) + 0.5 * np.sum(fs2 / (self.params["poisson"] * kn)))
 
     def broken_counts(self):
         bm = self.broken_mode
