@@ -16,7 +16,8 @@ Methods (thesis section 2.1.1.1)
         the cell exceeds the box by 2 max(r) on every side, so its seam lies outside);
         the overlaps are then removed by Jacobi steepest descent on the harmonic overlap
         energy ``E = 1/2 sum (ri + rj - dij)^2`` (each sphere moves by half of every
-        overlap it has, along the centre line), on a periodic cell list.  Spheres
+        overlap it has, along the centre line) with heavy-ball momentum
+        :data:`RANDOM_MOMENTUM`, on a periodic Verlet list (skin :data:`RANDOM_SKIN` r).  Spheres
         entirely inside the specimen are kept: this boundary loss turns 0.548 in the
         cell into 48-53 % in the 50 x 100 mm cylinder, falling with radius as in Table
         4.2.  Unlike Yade no small cell is tiled, so nothing repeats along the specimen.
