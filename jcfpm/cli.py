@@ -21,42 +21,23 @@ def _fmt_mpa(pa):
 
 # ----------------------------------------------------------------------------- pack
 def cmd_pack(a):
-    from . import io, packing
+    from .api import pack
 
-    box = tuple(a.box) if a.box else None
-    pos, rad, attrs = packing.make_packing(a.method, a.radius, fuzz=a.fuzz, seed=a.seed, shape=a.shape,
-                                           diameter=a.diameter, height=a.height, box=box)
-    io.write_packing(a.out, pos, rad, attrs)
-    if a.export_yade:
-        io.write_yade_text(a.export_yade, pos, rad)
-    print(f"{a.out}: {len(rad)} spheres, solid fraction {100 * attrs['solid_fraction']:.2f} %")
+    attrs = pack(a.out, a.method, a.radius, fuzz=a.fuzz, seed=a.seed, shape=a.shape, diameter=a.diameter,
+                 height=a.height, box=a.box, export_yade=a.export_yade)
+    print(f"{a.out}: {attrs['n_particles']} spheres, solid fraction {100 * attrs['solid_fraction']:.2f} %")
     return 0
 
 
 # ----------------------------------------------------------------------------- simulate
 def cmd_simulate(a):
-    from . import io
-    from .loading import ProgressPrinter, run_uniaxial
-    from .params import parse_assignments, validate_params
+    from .api import simulate
+    from .loading import ProgressPrinter
+    from .params import parse_assignments
 
-    params = validate_params(parse_assignments(a.param))
-    out = Path(a.out)
-    if out.exists() and not a.force:
-        raise InputError(f"--out {out}: file exists (use --force to overwrite)")
-    if not out.parent.exists():
-        raise InputError(f"--out {out}: folder {out.parent} does not exist")
-    pos, rad, pattrs = io.read_packing(a.packing)
-    if len(rad) < 10:
-        raise InputError(f"packing {a.packing}: {len(rad)} spheres; a uniaxial test needs at least 10")
-    progress = None if a.quiet else ProgressPrinter()
-    res = run_uniaxial(pos, rad, params, pattrs, progress=progress)
-    extra = {"packing": str(a.packing)}
-    for k in ("generator", "shape", "diameter", "height", "solid_fraction", "seed", "fuzz"):
-        if k in pattrs:
-            extra["packing_" + k] = pattrs[k]
-    io.write_run(out, res, extra)
-    at = res["attrs"]
-    print(f"{out}: status {at['status']}, UCS {_fmt_mpa(at['ucs'])} at strain {at['strain_at_peak']:.5f}, "
+    at = simulate(a.packing, parse_assignments(a.param), a.out,
+                  progress=None if a.quiet else ProgressPrinter(), overwrite=a.force)
+    print(f"{a.out}: status {at['status']}, UCS {_fmt_mpa(at['ucs'])} at strain {at['strain_at_peak']:.5f}, "
           f"E {at['young_modulus'] / 1e9:.2f} GPa, {at['steps']} steps in {at['wall_time_s']:.1f} s "
           f"({at['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s)")
     return 0 if at["status"] in ("ok", "max_strain", "max_steps") else 3

@@ -280,3 +280,18 @@ def run_report(outdir, radii=RADII, fuzzes=FUZZES, fuzz_radius=1.25e-3, seed=1, 
         plot_solid_fraction(rand_rows, hex_rows, out / "fig_4_1_solid_fraction.png",
                             out / "fig_5_19_random_vs_hex.png")
     return dict(random=rand_rows, hexagonal=hex_rows, fuzz=fuzz_rows)
+
+
+def slice_figure(packing_file, png):
+    """Mid-plane slice picture of a packing file (the plane through the specimen's y centre)."""
+    from .io import atomic_path, read_packing
+
+    pos, rad, attrs = read_packing(packing_file)
+    plane_y = 0.5 * (float(np.min(pos[:, 1] - rad)) + float(np.max(pos[:, 1] + rad)))
+    title = (f"{attrs.get('generator', '')} packing, R = {1e3 * float(attrs.get('radius', rad.mean())):g} mm, "
+             f"fuzz {attrs.get('fuzz', 0)}\n{len(rad)} spheres, solid fraction "
+             f"{100 * float(attrs.get('solid_fraction', float('nan'))):.1f} %")
+    with atomic_path(png) as tmp:
+        plot_slice(pos, rad, str(tmp) + ".png", title=title, plane_y=plane_y)
+        import os
+        os.replace(str(tmp) + ".png", tmp)

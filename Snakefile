@@ -1,0 +1,27 @@
+# jcfpm parameter study of the thesis (chapter 5): `snakemake -j2` (config/config.yaml),
+# `snakemake -j2 --configfile config/quick.yaml` for the quick profile.
+import sys
+
+from snakemake.utils import min_version
+
+sys.path.insert(0, workflow.basedir)  # jcfpm from this repository, also inside cluster jobs
+
+min_version("8.0")
+
+
+# The full study unless a profile is given with --configfile (merging the two would mix their studies).
+if not config:
+
+    configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/packing.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/aggregate.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    input:
+        all_outputs(),

@@ -1,0 +1,29 @@
+rule figures:
+    input:
+        summary="results/summary.h5",
+        packings=packing_files(),
+    output:
+        figure_files(),
+    conda:
+        "../envs/jcfpm.yaml"
+    log:
+        "logs/figures/figures.log",
+    script:
+        "../scripts/figures.py"
+
+
+rule report:
+    input:
+        summary="results/summary.h5",
+        packings=packing_files(),
+        figures=figure_files(),
+    output:
+        "results/report.md",
+    conda:
+        "../envs/jcfpm.yaml"
+    log:
+        "logs/report/report.log",
+    params:
+        sim=config.get("params", {}),
+    script:
+        "../scripts/report.py"

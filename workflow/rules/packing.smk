@@ -1,0 +1,26 @@
+rule pack:
+    output:
+        "results/packings/method~{method}/radius~{radius}/fuzz~{fuzz}/seed~{seed}.h5",
+    conda:
+        "../envs/jcfpm.yaml"
+    log:
+        "logs/pack/method~{method}/radius~{radius}/fuzz~{fuzz}/seed~{seed}.log",
+    benchmark:
+        "benchmarks/pack/method~{method}/radius~{radius}/fuzz~{fuzz}/seed~{seed}.tsv"
+    params:
+        specimen=specimen(),
+    script:
+        "../scripts/pack.py"
+
+
+rule packing_slice:
+    input:
+        "results/packings/method~{method}/radius~{radius}/fuzz~{fuzz}/seed~{seed}.h5",
+    output:
+        "results/figures/slices/method~{method}/radius~{radius}/fuzz~{fuzz}/seed~{seed}.png",
+    conda:
+        "../envs/jcfpm.yaml"
+    log:
+        "logs/packing_slice/method~{method}/radius~{radius}/fuzz~{fuzz}/seed~{seed}.log",
+    script:
+        "../scripts/packing_slice.py"

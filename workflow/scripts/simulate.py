@@ -1,0 +1,12 @@
+"""Snakemake: one uniaxial compression run (jcfpm.api.simulate)."""
+import sys
+from pathlib import Path
+
+sys.stdout = sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))  # this repository's jcfpm, in cluster jobs too  # noqa: F821
+
+from jcfpm.api import simulate  # noqa: E402
+
+params = dict(snakemake.params.sim, threads=snakemake.threads)  # noqa: F821
+at = simulate(snakemake.input.packing, params, snakemake.output[0])  # noqa: F821
+print({k: at[k] for k in ("status", "ucs", "strain_at_peak", "young_modulus", "steps", "wall_time_s")})
