@@ -1,0 +1,118 @@
+"""End to end: the quick profile of the Snakemake pipeline in a temporary directory."""
+import csv
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+def _snakemake(cwd, *args):
+    return subprocess.run(SNAKEMAKE + ["--configfile", "config/quick.yaml", "-j2", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=900)
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    pytest.importorskip("snakemake")
+    wd = tmp_path_factory.mktemp("quick")
+    shutil.copy(ROOT / "Snakefile", wd)
+    shutil.copytree(ROOT / "workflow", wd / "workflow")
+    shutil.copytree(ROOT / "config", wd / "config")
+    r = _snakemake(wd)
+    assert r.returncode == 0, r.stderr[-4000:]
+    return wd
+
+
+def test_every_table_and_figure_exists_and_holds_numbers(quick):
+    res = quick / "results"
+    tables = sorted((res / "tables").glob("*.csv"))
+    names = {t.stem for t in tables}
+    assert {"table_4_2", "table_4_5", "table_5_1", "table_5_2", "study_calibration", "study_size", "study_gamma",
+            "study_cohesion", "study_packing", "study_fuzz"} <= names
+    for t in tables:
+        rows = list(csv.DictReader(open(t)))
+        assert rows, t
+        numbers = [v for r in rows for v in r.values() if v not in ("", None)]
+        assert any(_is_number(v) for v in numbers), t
+    figs = {f.stem for f in (res / "figures").glob("fig_*.png")}
+    assert {"fig_4_1", "fig_5_2", "fig_5_4", "fig_5_5", "fig_5_6", "fig_5_7", "fig_5_9", "fig_5_10", "fig_5_19",
+            "fig_5_20", "fig_5_24"} <= figs
+    for f in (res / "figures").glob("fig_*.png"):
+        assert f.stat().st_size > 5000 and f.with_suffix(".pdf").exists()
+    assert list((res / "figures" / "slices").rglob("*.png"))
+    report = (res / "report.md").read_text()
+    assert "Table 5.1" in report and "MPa" in report
+    # nothing half-written is left behind
+    assert not list(res.rglob(".*.part-*"))
+
+
+def test_summary_is_readable_with_the_documented_helper(quick):
+    from jcfpm.results import load_curve, load_runs
+
+    df = load_runs(quick / "results" / "summary.h5")
+    assert set(df.study) == {"calibration", "size", "gamma", "cohesion", "packing", "fuzz"}
+    assert (df.ucs > 0).all() and (df.status == "ok").sum() >= len(df) // 2
+    curve, attrs = load_curve(quick / "results" / "summary.h5", df.run.iloc[0])
+    assert {"strain", "stress", "broken_tensile"} <= set(curve.columns) and attrs["ucs"] == df.ucs.iloc[0]
+    with h5py.File(quick / "results" / "summary.h5") as f:
+        assert f.attrs["kind"] == "jcfpm-summary"
+
+
+def test_rerun_does_nothing_and_a_changed_variant_reruns_alone(quick):
+    r = _snakemake(quick, "-n")
+    assert r.returncode == 0 and "Nothing to be done" in (r.stdout + r.stderr)
+    cfg = quick / "config" / "quick.yaml"
+    text = cfg.read_text()
+    cfg.write_text(text.replace("vary: {cohesion: [7.0e+6, 9.0e+6]}", "vary: {cohesion: [6.0e+6, 9.0e+6]}"))
+    try:
+        r = _snakemake(quick, "-n")
+        out = r.stdout + r.stderr
+        assert r.returncode == 0, out[-2000:]
+        jobs = _job_counts(out)
+        assert jobs.get("simulate") == 1 and jobs.get("pack", 0) == 0, jobs
+        assert "cohesion~6e+06" in out
+        assert {"aggregate", "figures", "report"} <= set(jobs)
+    finally:
+        cfg.write_text(text)
+
+
+def test_bad_config_fails_before_any_job_with_the_key_named(tmp_path):
+    pytest.importorskip("snakemake")
+    shutil.copy(ROOT / "Snakefile", tmp_path)
+    shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
+    shutil.copytree(ROOT / "config", tmp_path / "config")
+    cfg = tmp_path / "config" / "quick.yaml"
+    cfg.write_text(cfg.read_text().replace("vary: {gamma: [1.3, 1.45]}", "vary: {gamma: [0.8, 1.45]}"))
+    r = _snakemake(tmp_path, "-n")
+    assert r.returncode != 0
+    assert "gamma = 0.8" in r.stdout + r.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def _is_number(v):
+    try:
+        float(v)
+        return True
+    except ValueError:
+        return False
+
+
+def _job_counts(text):
+    counts, on = {}, False
+    for line in text.splitlines():
+        if line.startswith("job ") and "count" in line:
+            on = True
+            continue
+        if on:
+            parts = line.split()
+            if len(parts) == 2 and parts[1].isdigit():
+                counts[parts[0]] = int(parts[1])
+            elif parts and parts[0] == "total":
+                break
+    return counts
