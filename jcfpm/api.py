@@ -20,12 +20,67 @@ def pack(out, method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter=0.05,
     return attrs
 
 
-def simulate(packing, params, out, progress=None, overwrite=True):
+#: largest overlap a packing may have, as a fraction of the smaller radius (Yade's random
+#: packings reach about 1 %; bonds are stress-free at creation, so small overlaps are harmless)
+MAX_OVERLAP = 0.05
+
+
+def check_packing(positions, radii, attrs, source):
+    """Refuse packings with overlapping spheres or spheres outside their specimen."""
+    import numpy as np
+    from scipy.spatial import cKDTree
+
+    if len(radii) < 10:
+        raise InputError(f"packing {source}: {len(radii)} spheres; a uniaxial test needs at least 10")
+    pairs = cKDTree(positions).query_pairs(r=2.0 * float(radii.max()), output_type="ndarray")
+    if len(pairs):
+        i, j = pairs[:, 0], pairs[:, 1]
+        dist = np.linalg.norm(positions[j] - positions[i], axis=1)
+        rel = (radii[i] + radii[j] - dist) / np.minimum(radii[i], radii[j])
+        k = int(np.argmax(rel))
+        if rel[k] > MAX_OVERLAP:
+            raise InputError(f"packing {source}: spheres {i[k]} and {j[k]} overlap by {100 * rel[k]:.1f} % of the "
+                             f"smaller radius (at most {100 * MAX_OVERLAP:g} % allowed)")
+    shape = str(attrs.get("shape", ""))
+    tol = 1e-6 * float(radii.max())
+    if shape == "cylinder" and "diameter" in attrs and "height" in attrs:
+        out = ((np.hypot(positions[:, 0], positions[:, 1]) + radii > 0.5 * float(attrs["diameter"]) + tol)
+               | (positions[:, 2] - radii < -tol) | (positions[:, 2] + radii > float(attrs["height"]) + tol))
+    elif shape == "box" and "box_lx" in attrs:
+        hi = np.array([float(attrs["box_lx"]), float(attrs["box_ly"]), float(attrs["box_lz"])])
+        out = np.any((positions - radii[:, None] < -tol) | (positions + radii[:, None] > hi + tol), axis=1)
+    else:
+        return
+    if out.any():
+        k = int(np.flatnonzero(out)[0])
+        raise InputError(f"packing {source}: sphere {k} at {positions[k].tolist()} (R {radii[k]:g} m) lies outside "
+                         f"the {shape} specimen given in its attributes ({int(out.sum())} spheres outside)")
+
+
+def fingerprint(positions, radii, params):
+    """Identity of a run's input: the packing arrays and every parameter except ``threads``."""
+    import hashlib
+    import json
+
+    import numpy as np
+
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(positions, dtype=np.float64).tobytes())
+    h.update(np.ascontiguousarray(radii, dtype=np.float64).tobytes())
+    h.update(json.dumps({k: v for k, v in sorted(params.items()) if k != "threads"}).encode())
+    return h.hexdigest()
+
+
+def simulate(packing, params, out, progress=None, overwrite=True, resume=False, checkpoint_every_s=300.0,
+             on_sample=None, log=print):
     """Validate ``params``, read ``packing``, run the uniaxial test and write the run file ``out``.
 
-    Everything is checked before the run starts.  Returns the run's attributes.
+    Everything is checked before the run starts.  Every ``checkpoint_every_s`` seconds
+    the full state goes to ``out.checkpoint``; with ``resume`` a run continues from
+    it (bit for bit) if it belongs to the same packing and parameters.  The checkpoint
+    is removed once the run file is written.  Returns the run's attributes.
     """
-    from .loading import run_uniaxial
+    from .loading import UniaxialTest
     from .params import validate_params
 
     params = validate_params(params)
@@ -35,12 +90,33 @@ def simulate(packing, params, out, progress=None, overwrite=True):
     if not out.parent.exists():
         raise InputError(f"--out {out}: folder {out.parent} does not exist")
     pos, rad, pattrs = io.read_packing(packing)
-    if len(rad) < 10:
-        raise InputError(f"packing {packing}: {len(rad)} spheres; a uniaxial test needs at least 10")
-    res = run_uniaxial(pos, rad, params, pattrs, progress=progress)
+    check_packing(pos, rad, pattrs, packing)
+    fp = fingerprint(pos, rad, params)
+    ck = io.checkpoint_path(out)
+    test = None
+    if resume and ck.exists():
+        arrays, scalars, ck_params, ck_attrs, ck_fp = io.read_checkpoint(ck)
+        if ck_fp != fp:
+            raise InputError(f"{ck}: checkpoint of another packing or other parameters; "
+                             "delete it or run without --resume")
+        test = UniaxialTest.from_checkpoint_state(arrays, scalars, params, ck_attrs)
+        log(f"resuming {out} from {ck} at step {test.sc.step}")
+    elif resume:
+        log(f"no checkpoint {ck}: starting from step 0")
+    if test is None:
+        test = UniaxialTest(pos, rad, params, pattrs)
+
+    def save(t):
+        arrays, scalars = t.checkpoint_state()
+        io.write_checkpoint(ck, arrays, scalars, t.params, t.attrs, fp)
+
+    res = test.run(progress=progress, on_sample=on_sample, checkpoint=save if checkpoint_every_s else None,
+                   checkpoint_every_s=checkpoint_every_s or 0.0)
     extra = {"packing": str(packing)}
     for k in ("generator", "shape", "diameter", "height", "solid_fraction", "seed", "fuzz", "radius"):
         if k in pattrs:
             extra["packing_" + k] = pattrs[k]
     io.write_run(out, res, extra)
+    if ck.exists():
+        ck.unlink()
     return res["attrs"]

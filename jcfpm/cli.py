@@ -36,7 +36,8 @@ def cmd_simulate(a):
     from .params import parse_assignments
 
     at = simulate(a.packing, parse_assignments(a.param), a.out,
-                  progress=None if a.quiet else ProgressPrinter(), overwrite=a.force)
+                  progress=None if a.quiet else ProgressPrinter(), overwrite=a.force or a.resume,
+                  resume=a.resume, checkpoint_every_s=a.checkpoint_every)
     print(f"{a.out}: status {at['status']}, UCS {_fmt_mpa(at['ucs'])} at strain {at['strain_at_peak']:.5f}, "
           f"E {at['young_modulus'] / 1e9:.2f} GPa, {at['steps']} steps in {at['wall_time_s']:.1f} s "
           f"({at['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s)")
@@ -144,6 +145,9 @@ def build_parser():
     s.add_argument("--out", required=True, help="run file (HDF5)")
     s.add_argument("--force", action="store_true", help="overwrite an existing run file")
     s.add_argument("--quiet", action="store_true", help="no progress line")
+    s.add_argument("--resume", action="store_true", help="continue from OUT.checkpoint if there is one")
+    s.add_argument("--checkpoint-every", type=float, default=300.0, metavar="SECONDS",
+                   help="write OUT.checkpoint every SECONDS of wall time (0: never; default 300)")
     s.set_defaults(func=cmd_simulate)
 
     s = sub.add_parser("inspect", help="summarise a run file or a packing")

@@ -230,3 +230,43 @@ def read_run(path, final=False):
         if final:
             out["final"] = {k: f["final"][k][...] for k in f["final"]}
     return out
+
+
+# ----------------------------------------------------------------------------- checkpoints
+def checkpoint_path(run_path):
+    """Where the checkpoint of run file ``run_path`` lives (beside it)."""
+    run_path = Path(run_path)
+    return run_path.with_name(run_path.name + ".checkpoint")
+
+
+def write_checkpoint(path, arrays, scalars, params, attrs, fingerprint):
+    """Write a run checkpoint (all arrays and scalars of the test) atomically."""
+    import json
+
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["kind"] = "jcfpm-checkpoint"
+            f.attrs["jcfpm_version"] = __version__
+            f.attrs["fingerprint"] = fingerprint
+            f.attrs["params_json"] = json.dumps(params)
+            f.attrs["attrs_json"] = json.dumps({k: (v.item() if isinstance(v, np.generic) else v)
+                                                for k, v in attrs.items()}, default=str)
+            for k, v in arrays.items():
+                f.create_dataset(k, data=v)
+            g = f.create_group("scalars")
+            for k, v in scalars.items():
+                g.attrs[k] = v
+
+
+def read_checkpoint(path):
+    """Read back :func:`write_checkpoint`: ``(arrays, scalars, params, attrs, fingerprint)``."""
+    import json
+
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("kind") != "jcfpm-checkpoint":
+            raise InputError(f"{path}: not a jcfpm checkpoint")
+        arrays = {}
+        f.visititems(lambda name, obj: arrays.__setitem__(name, obj[...]) if isinstance(obj, h5py.Dataset) else None)
+        scalars = _read_attrs(f["scalars"])
+        return (arrays, scalars, json.loads(f.attrs["params_json"]), json.loads(f.attrs["attrs_json"]),
+                f.attrs["fingerprint"])

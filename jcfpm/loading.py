@@ -114,127 +114,208 @@ class ProgressPrinter:
             self.stream.flush()
 
 
-def run_uniaxial(positions, radii, params, attrs=None, progress=None):
-    """Run one uniaxial compression test.
+HISTORY_KEYS = ("step", "time", "strain", "stress", "broken_tensile", "broken_shear", "kinetic_energy",
+                "n_interactions")
+
+
+def set_threads(threads, n):
+    """Use ``threads`` numba threads (0: all cores, or one below :data:`SERIAL_BELOW` spheres)."""
+    if threads == 0:  # all cores, except on scenes too small to pay for parallel launches
+        threads = numba.config.NUMBA_NUM_THREADS if n >= SERIAL_BELOW else 1
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+
+
+class UniaxialTest:
+    """One uniaxial compression test: set-up, run loop, checkpoint state and result.
 
     positions (n,3) [m], radii (n,) [m] (input order), params: a dict from
     :func:`jcfpm.params.validate_params`, attrs: packing attributes (shape, size).
+    """
+
+    def __init__(self, positions, radii, params, attrs=None):
+        self.params = dict(params)
+        self.attrs = dict(attrs or {})
+        set_threads(params["threads"], len(radii))
+        positions = np.ascontiguousarray(positions, dtype=np.float64)
+        radii = np.ascontiguousarray(radii, dtype=np.float64)
+        t_setup = time.time()
+        bottom, top = loaded_layers(positions, radii)
+        if not bottom.any() or not top.any():
+            raise ValueError("no loaded layer found at one end of the specimen")
+        self.compat = bool(params["yade_compat"])
+        if self.compat:
+            self.area = yade_section_area(positions, radii)
+            self.area_note = "Yade approxSectionArea"
+        else:
+            self.area, self.area_note = nominal_area(positions, radii, self.attrs)
+        sc = self.sc = Scene(positions, radii, params)
+        self.inv = np.empty(sc.n, dtype=np.int64)
+        self.inv[sc.order] = np.arange(sc.n)
+        self.bottom_in, self.top_in = np.flatnonzero(bottom), np.flatnonzero(top)  # input order
+        self.bot_s = np.flatnonzero(bottom[sc.order])
+        self.top_s = np.flatnonzero(top[sc.order])
+        # Yade's gauge: the first sphere (lowest input index) of each layer
+        self.ref_bottom = int(self.inv[self.bottom_in[0]])
+        self.ref_top = int(self.inv[self.top_in[0]])
+        self.h0 = float(self.gauge())
+        z_ref = float(sc.pos[self.ref_bottom, 2]) if self.compat else float(sc.pos[self.bot_s, 2].mean())
+        self.v_half = params["strain_rate"] * self.h0 / 2.0
+        # linear profile from +v_half at the bottom reference to -v_half at the top one
+        sc.vel[:, 2] = self.v_half - 2.0 * self.v_half * (sc.pos[:, 2] - z_ref) / self.h0
+        sc.vel[self.bot_s, 2] = self.v_half
+        sc.vel[self.top_s, 2] = -self.v_half
+        sc.fixed_z[self.bot_s] = 1
+        sc.fixed_z[self.top_s] = 1
+        sc.prepare(params["verlet_margin"] * float(sc.radius.min()))
+        self.setup_s = time.time() - t_setup
+        self.hist = {k: [] for k in HISTORY_KEYS}
+        self.next_rec = params["record_every"]
+        self.peak = 0.0
+        self.status = None
+        self.wall_s = 0.0
+        self.jit_s = 0.0
+        self.resumed_at = -1
+
+    # ------------------------------------------------------------------ measurement
+    def gauge(self):
+        """Current gauge length h [m]."""
+        sc = self.sc
+        if self.compat:
+            return sc.pos[self.ref_top, 2] - sc.pos[self.ref_bottom, 2]
+        return sc.pos[self.top_s, 2].mean() - sc.pos[self.bot_s, 2].mean()
+
+    def stress(self):
+        """Axial stress [Pa], compression positive (eq. 5.1)."""
+        f = self.sc.f
+        return (f[self.top_s, 2].sum() - f[self.bot_s, 2].sum()) / (2.0 * self.area)
+
+    def strain(self):
+        """Axial strain [-], compression positive (eq. 5.2)."""
+        return 1.0 - self.gauge() / self.h0
+
+    # ------------------------------------------------------------------ run loop
+    def run(self, progress=None, on_sample=None, checkpoint=None, checkpoint_every_s=300.0):
+        """Run until a stop rule fires.  ``on_sample(test)`` is called after every history
+        sample; ``checkpoint(test)`` every ``checkpoint_every_s`` seconds of wall time."""
+        sc, p = self.sc, self.params
+        set_threads(p["threads"], sc.n)
+        t0 = time.time()
+        sc.warm_up()
+        self.jit_s += time.time() - t0
+        rec = p["record_every"]
+        t_run = t_last = time.time()
+        wall0, step0 = self.wall_s, sc.step
+        while self.status is None:
+            sc.advance(self.next_rec - sc.step)
+            self.next_rec += rec
+            self._sample()
+            if on_sample is not None:
+                on_sample(self)
+            if progress is not None:
+                progress(sc.step, self.hist["strain"][-1], self.hist["stress"][-1], self.peak,
+                         (sc.step - step0) / max(time.time() - t_run, 1e-9))
+            if checkpoint is not None and time.time() - t_last >= checkpoint_every_s and self.status is None:
+                self.wall_s = wall0 + time.time() - t_run
+                checkpoint(self)
+                t_last = time.time()
+        self.wall_s = wall0 + time.time() - t_run
+        if progress is not None:
+            progress(sc.step, self.hist["strain"][-1], self.hist["stress"][-1], self.peak,
+                     (sc.step - step0) / max(time.time() - t_run, 1e-9), final=True)
+        return self.result()
+
+    def _sample(self):
+        sc, p, h = self.sc, self.params, self.hist
+        sig, eps, ke = self.stress(), self.strain(), sc.kinetic_energy()
+        bt, bs = sc.broken_counts()
+        for k, v in (("step", sc.step), ("time", sc.step * sc.dt), ("strain", eps), ("stress", sig),
+                     ("broken_tensile", bt), ("broken_shear", bs), ("kinetic_energy", ke),
+                     ("n_interactions", int(np.count_nonzero(sc.state[: sc.n_act])))):
+            h[k].append(v)
+        if not (math.isfinite(sig) and math.isfinite(ke)):
+            self.status = f"diverged: non-finite stress or kinetic energy at step {sc.step}"
+            return
+        self.peak = max(self.peak, sig)
+        if len(h["stress"]) > 20 and self.peak > 0 and sig < p["stop_fraction"] * self.peak:
+            self.status = "ok"
+        elif eps >= p["max_strain"]:
+            self.status = "max_strain"
+        elif sc.step >= p["max_steps"]:
+            self.status = "max_steps"
+
+    # ------------------------------------------------------------------ output
+    def result(self):
+        """``dict(attrs, params, history, final)`` for :func:`jcfpm.io.write_run`."""
+        from .analysis import curve_summary
+
+        sc, hist = self.sc, self.hist
+        summ = curve_summary(hist["strain"], hist["stress"])
+        bt, bs = sc.broken_counts()
+        wall = self.wall_s
+        out_attrs = dict(
+            ucs=summ["ucs"], strain_at_peak=summ["strain_at_peak"], young_modulus=summ["young_modulus"],
+            n_particles=sc.n, n_bonds_initial=sc.n_bonds, coordination=sc.coordination(),
+            steps=sc.step, dt=sc.dt, wall_time_s=wall, setup_time_s=self.setup_s, jit_load_time_s=self.jit_s,
+            particle_steps_per_s=sc.n * sc.step / max(wall, 1e-12), status=self.status or "running",
+            broken_tensile=bt, broken_shear=bs, stress_area=self.area, stress_area_method=self.area_note,
+            gauge_length=self.h0, layer_speed=self.v_half, n_bottom_layer=len(self.bot_s),
+            n_top_layer=len(self.top_s), neighbour_rebuilds=sc.n_rebuild, threads=numba.get_num_threads(),
+            resumed_at_step=self.resumed_at, jcfpm_version=__version__,
+        )
+        inv = self.inv
+        a_in = sc.order[sc.ia[: sc.n_bonds]]
+        b_in = sc.order[sc.ib[: sc.n_bonds]]
+        final = dict(
+            positions=sc.pos[inv], velocities=sc.vel[inv], radii=sc.radius[inv],
+            bond_ids=np.stack([np.minimum(a_in, b_in), np.maximum(a_in, b_in)], 1),
+            bond_broken=(sc.broken_mode != 0).astype(np.int8), bond_mode=sc.broken_mode.copy(),
+            bond_break_step=sc.broken_step.copy(),
+            bond_break_strain=_strain_at_steps(sc.broken_step, hist),
+            bottom_layer=self.bottom_in, top_layer=self.top_in,
+        )
+        history = {k: np.asarray(v) for k, v in hist.items()}
+        return dict(attrs=out_attrs, params=dict(self.params), history=history, final=final)
+
+    # ------------------------------------------------------------------ checkpoints
+    STATE_SCALARS = ("compat", "area", "area_note", "h0", "v_half", "ref_bottom", "ref_top", "next_rec",
+                     "peak", "wall_s", "setup_s", "jit_s")
+    STATE_ARRAYS = ("inv", "bottom_in", "top_in", "bot_s", "top_s")
+
+    def checkpoint_state(self):
+        """Everything needed to continue the run bit for bit: ``(arrays, scalars)``."""
+        arrays = {f"test/{k}": getattr(self, k) for k in self.STATE_ARRAYS}
+        arrays.update({f"hist/{k}": np.asarray(v) for k, v in self.hist.items()})
+        sc_arrays, sc_scalars = self.sc.checkpoint_state()
+        arrays.update({f"scene/{k}": v for k, v in sc_arrays.items()})
+        scalars = {k: getattr(self, k) for k in self.STATE_SCALARS}
+        scalars.update({f"scene.{k}": v for k, v in sc_scalars.items()})
+        return arrays, scalars
+
+    @classmethod
+    def from_checkpoint_state(cls, arrays, scalars, params, attrs):
+        """Rebuild a test from :meth:`checkpoint_state` (read back by :func:`jcfpm.io.read_checkpoint`)."""
+        self = cls.__new__(cls)
+        self.params, self.attrs = dict(params), dict(attrs)
+        for k in cls.STATE_ARRAYS:
+            setattr(self, k, arrays[f"test/{k}"])
+        for k in cls.STATE_SCALARS:
+            setattr(self, k, scalars[k])
+        self.hist = {k: list(arrays[f"hist/{k}"]) for k in HISTORY_KEYS}
+        self.sc = Scene.from_checkpoint_state({k[6:]: v for k, v in arrays.items() if k.startswith("scene/")},
+                                   {k[6:]: v for k, v in scalars.items() if k.startswith("scene.")}, params)
+        self.peak = float(self.peak)
+        self.status = None
+        self.resumed_at = int(self.sc.step)
+        return self
+
+
+def run_uniaxial(positions, radii, params, attrs=None, progress=None, on_sample=None):
+    """Run one uniaxial compression test (see :class:`UniaxialTest`).
+
     Returns a dict with ``attrs`` (summary and parameters), ``history`` (1-D arrays)
     and ``final`` (sphere and bond state, input order).
     """
-    attrs = attrs or {}
-    threads = params["threads"]
-    if threads == 0:  # all cores, except on scenes too small to pay for parallel launches
-        threads = numba.config.NUMBA_NUM_THREADS if len(radii) >= SERIAL_BELOW else 1
-    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-    positions = np.ascontiguousarray(positions, dtype=np.float64)
-    radii = np.ascontiguousarray(radii, dtype=np.float64)
-    t_setup = time.time()
-
-    bottom, top = loaded_layers(positions, radii)
-    if not bottom.any() or not top.any():
-        raise ValueError("no loaded layer found at one end of the specimen")
-    compat = bool(params["yade_compat"])
-    if compat:
-        area = yade_section_area(positions, radii)
-        area_note = "Yade approxSectionArea"
-        ref_bottom = int(np.flatnonzero(bottom)[0])
-        ref_top = int(np.flatnonzero(top)[0])
-    else:
-        area, area_note = nominal_area(positions, radii, attrs)
-
-    sc = Scene(positions, radii, params)
-    inv = np.empty(sc.n, dtype=np.int64)
-    inv[sc.order] = np.arange(sc.n)
-    bot_s = np.flatnonzero(bottom[sc.order])
-    top_s = np.flatnonzero(top[sc.order])
-
-    def gauge():
-        if compat:
-            return sc.pos[inv[ref_top], 2] - sc.pos[inv[ref_bottom], 2]
-        return sc.pos[top_s, 2].mean() - sc.pos[bot_s, 2].mean()
-
-    h0 = float(gauge())
-    z_ref = float(sc.pos[inv[ref_bottom], 2]) if compat else float(sc.pos[bot_s, 2].mean())
-    v_half = params["strain_rate"] * h0 / 2.0
-    # linear profile from +v_half at the bottom reference to -v_half at the top one
-    sc.vel[:, 2] = v_half - 2.0 * v_half * (sc.pos[:, 2] - z_ref) / h0
-    sc.vel[bot_s, 2] = v_half
-    sc.vel[top_s, 2] = -v_half
-    sc.fixed_z[bot_s] = 1
-    sc.fixed_z[top_s] = 1
-
-    sc.prepare(params["verlet_margin"] * float(sc.radius.min()))
-    dt = sc.dt
-    setup_s = time.time() - t_setup
-
-    t0 = time.time()
-    sc.warm_up()
-    jit_s = time.time() - t0
-
-    hist = {k: [] for k in ("step", "time", "strain", "stress", "broken_tensile", "broken_shear",
-                            "kinetic_energy", "n_interactions")}
-    rec = params["record_every"]
-    step, next_rec = 0, rec
-    status = "ok"
-    peak = 0.0
-    t_run = time.time()
-    while True:
-        sc.advance(next_rec - step)
-        step = sc.step
-        next_rec += rec
-        sig = (sc.f[top_s, 2].sum() - sc.f[bot_s, 2].sum()) / (2.0 * area)
-        eps = 1.0 - gauge() / h0
-        ke = sc.kinetic_energy()
-        bt, bs = sc.broken_counts()
-        for k, v in (("step", step), ("time", step * dt), ("strain", eps), ("stress", sig),
-                     ("broken_tensile", bt), ("broken_shear", bs), ("kinetic_energy", ke),
-                     ("n_interactions", int(np.count_nonzero(sc.state[: sc.n_act])))):
-            hist[k].append(v)
-        if not (math.isfinite(sig) and math.isfinite(ke)):
-            status = f"diverged: non-finite stress or kinetic energy at step {step}"
-            break
-        peak = max(peak, sig)
-        if progress is not None:
-            progress(step, eps, sig, peak, step / max(time.time() - t_run, 1e-9))
-        if len(hist["stress"]) > 20 and peak > 0 and sig < params["stop_fraction"] * peak:
-            status = "ok"
-            break
-        if eps >= params["max_strain"]:
-            status = "max_strain"
-            break
-        if step >= params["max_steps"]:
-            status = "max_steps"
-            break
-    wall = time.time() - t_run
-    if progress is not None:
-        progress(step, hist["strain"][-1], hist["stress"][-1], peak, step / max(wall, 1e-9), final=True)
-
-    from .analysis import curve_summary
-    summ = curve_summary(hist["strain"], hist["stress"])
-    bt, bs = sc.broken_counts()
-    out_attrs = dict(
-        ucs=summ["ucs"], strain_at_peak=summ["strain_at_peak"], young_modulus=summ["young_modulus"],
-        n_particles=sc.n, n_bonds_initial=sc.n_bonds, coordination=sc.coordination(),
-        steps=step, dt=dt, wall_time_s=wall, setup_time_s=setup_s, jit_load_time_s=jit_s,
-        particle_steps_per_s=sc.n * step / max(wall, 1e-12), status=status,
-        broken_tensile=bt, broken_shear=bs, stress_area=area, stress_area_method=area_note,
-        gauge_length=h0, layer_speed=v_half, n_bottom_layer=len(bot_s), n_top_layer=len(top_s),
-        neighbour_rebuilds=sc.n_rebuild, threads=numba.get_num_threads(), jcfpm_version=__version__,
-    )
-    # final state in input order
-    a_in = sc.order[sc.ia[: sc.n_bonds]]
-    b_in = sc.order[sc.ib[: sc.n_bonds]]
-    final = dict(
-        positions=sc.pos[inv], velocities=sc.vel[inv], radii=sc.radius[inv],
-        bond_ids=np.stack([np.minimum(a_in, b_in), np.maximum(a_in, b_in)], 1),
-        bond_broken=(sc.broken_mode != 0).astype(np.int8), bond_mode=sc.broken_mode.copy(),
-        bond_break_step=sc.broken_step.copy(),
-        bond_break_strain=_strain_at_steps(sc.broken_step, hist),
-        bottom_layer=np.flatnonzero(bottom), top_layer=np.flatnonzero(top),
-    )
-    history = {k: np.asarray(v) for k, v in hist.items()}
-    return dict(attrs=out_attrs, params=dict(params), history=history, final=final)
+    return UniaxialTest(positions, radii, params, attrs).run(progress=progress, on_sample=on_sample)
 
 
 def _strain_at_steps(steps, hist):

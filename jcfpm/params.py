@@ -75,9 +75,14 @@ def _coerce(name, p, value):
                 return False
             raise InputError(f"{name} = {value!r}: must be true or false")
         try:
-            return p.kind(float(s)) if p.kind is int and float(s).is_integer() else p.kind(s)
+            x = float(s)
         except ValueError:
             raise InputError(f"{name} = {value!r}: not a number ({p.description} [{p.unit}])") from None
+        if p.kind is int:
+            if not x.is_integer():
+                raise InputError(f"{name} = {s}: must be an integer")
+            return int(x)
+        return x
     if p.kind is bool:
         if isinstance(value, bool):
             return value

@@ -229,6 +229,27 @@ class Scene:
         """Compile the kernels (or load them from numba's cache) without advancing."""
         self._run(0, 0.0)
 
+    # ------------------------------------------------------------------ checkpoints
+    STATE_SCALARS = ("n", "n_bonds", "n_act", "n_csr", "dt", "tan_b", "tan_c", "margin", "step", "n_rebuild")
+
+    def checkpoint_state(self):
+        """All arrays and scalars of the scene: ``(arrays, scalars)`` (see :meth:`from_checkpoint_state`)."""
+        arrays = {k: v for k, v in vars(self).items() if isinstance(v, np.ndarray)}
+        scalars = {k: getattr(self, k) for k in self.STATE_SCALARS}
+        return arrays, scalars
+
+    @classmethod
+    def from_checkpoint_state(cls, arrays, scalars, params):
+        """The scene exactly as :meth:`checkpoint_state` saw it."""
+        self = cls.__new__(cls)
+        self.params = params
+        for k, v in arrays.items():
+            setattr(self, k, np.ascontiguousarray(v))
+        for k in cls.STATE_SCALARS:
+            v = scalars[k]
+            setattr(self, k, int(v) if isinstance(v, (np.integer, int)) else float(v))
+        return self
+
     # ------------------------------------------------------------------ summaries
     def coordination(self):
         """Bonds per particle (2 * bonds / n) at creation."""

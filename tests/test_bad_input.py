@@ -1,0 +1,162 @@
+"""Bad input through the CLI: a non-zero exit, a message naming what is wrong, and no output file.
+
+Workflow config errors are tested in tests/test_workflow.py (bad value) and here (unknown key).
+"""
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jcfpm import cli
+from jcfpm.io import write_packing, write_run
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _grid(n=3, r=1e-3, gap=1.05):
+    g = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3) * 2 * r * gap + 2 * r
+    return g, np.full(len(g), r)
+
+
+BAD_PARAMS = [
+    ("gamma=0.8", "gamma = 0.8: the interaction range coefficient"),
+    ("gamma=5", "gamma = 5"),
+    ("poisson=0", "poisson = 0"),
+    ("poisson=1.5", "poisson = 1.5"),
+    ("damping=1", "damping = 1"),
+    ("damping=-0.1", "damping = -0.1"),
+    ("strain_rate=0", "strain_rate = 0"),
+    ("strain_rate=-1", "strain_rate = -1"),
+    ("cohesion=-5", "cohesion = -5"),
+    ("tensile_strength=-1e6", "tensile_strength = -1e+06"),
+    ("young=0", "young = 0"),
+    ("young=abc", "young = 'abc': not a number"),
+    ("density=-2400", "density = -2400"),
+    ("friction_deg=95", "friction_deg = 95"),
+    ("softening=0.5", "softening = 0.5"),
+    ("dt_safety=0", "dt_safety = 0"),
+    ("max_steps=0", "max_steps = 0"),
+    ("record_every=1.5", "record_every = 1.5: must be an integer"),
+    ("yade_compat=maybe", "yade_compat = 'maybe': must be true or false"),
+    ("nonsense=3", "unknown parameter(s) nonsense"),
+    ("gamma", "expected NAME=VALUE"),
+]
+
+
+@pytest.mark.parametrize("param, message", BAD_PARAMS)
+def test_bad_parameter(tmp_path, capsys, param, message):
+    pos, rad = _grid()
+    pack = tmp_path / "p.h5"
+    write_packing(pack, pos, rad, {})
+    out = tmp_path / "run.h5"
+    assert cli.main(["simulate", "--packing", str(pack), "--param", param, "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert message in err, err
+    assert not out.exists()
+
+
+def _bad_packings(tmp):
+    pos, rad = _grid()
+    cases = []
+    p = tmp / "missing.txt"
+    cases.append((p, "file not found"))
+    p = tmp / "truncated.txt"
+    p.write_text("0 0 0 0.001 -1\n0.002 0 0 0.001 -1\n0.004 0")
+    cases.append((p, "truncated.txt:3: expected 4 or 5 columns"))
+    p = tmp / "columns.txt"
+    p.write_text("0 0 0 0.001 -1 7\n")
+    cases.append((p, "columns.txt:1: expected 4 or 5 columns (x y z r [clumpId]), got 6"))
+    p = tmp / "text.txt"
+    p.write_text("# ok\n0 0 0 0.001\nx y z r\n")
+    cases.append((p, "text.txt:3: not numeric"))
+    p = tmp / "empty.txt"
+    p.write_text("# nothing\n")
+    cases.append((p, "no spheres found"))
+    p = tmp / "negative.txt"
+    p.write_text("0 0 0 -0.001\n")
+    cases.append((p, "negative.txt:1: radius = -0.001: must be > 0"))
+    p = tmp / "nan.txt"
+    p.write_text("0 nan 0 0.001\n")
+    cases.append((p, "nan.txt:1: non-finite value"))
+    p = tmp / "overlap.h5"
+    q = pos.copy()
+    q[1] = q[0] + [1.5e-3, 0, 0]  # 25 % overlap
+    write_packing(p, q, rad, {})
+    cases.append((p, "overlap by 50.0 % of the smaller radius"))
+    p = tmp / "outside.h5"
+    write_packing(p, pos, rad, {"shape": "cylinder", "diameter": 0.004, "height": 0.02})
+    cases.append((p, "lies outside the cylinder specimen"))
+    p = tmp / "few.txt"
+    p.write_text("0 0 0 0.001\n0.003 0 0 0.001\n")
+    cases.append((p, "2 spheres; a uniaxial test needs at least 10"))
+    p = tmp / "truncated.h5"
+    write_packing(p, pos, rad, {})
+    data = p.read_bytes()
+    p.write_bytes(data[: len(data) // 2])
+    cases.append((p, "unreadable HDF5 file"))
+    p = tmp / "run_as_packing.h5"
+    import h5py
+    with h5py.File(p, "w") as f:
+        f.create_group("history")
+    cases.append((p, "not a packing"))
+    return cases
+
+
+def test_bad_packing_files(tmp_path, capsys):
+    cases = _bad_packings(tmp_path)
+    assert len(cases) >= 10
+    for pack, message in cases:
+        out = tmp_path / f"run_{pack.stem}.h5"
+        rc = cli.main(["simulate", "--packing", str(pack), "--out", str(out), "--quiet"])
+        err = capsys.readouterr().err
+        assert rc == 2, (pack, err)
+        assert message in err, (pack, err)
+        assert not out.exists()
+
+
+BAD_PACK_ARGS = [
+    (["--radius", "0.02"], "radius = 0.02"),
+    (["--radius", "0"], "radius = 0"),
+    (["--radius", "1e-3", "--fuzz", "1"], "fuzz = 1"),
+    (["--radius", "1e-3", "--fuzz", "-0.1"], "fuzz = -0.1"),
+    (["--radius", "1e-3", "--method", "hexagonal", "--fuzz", "0.2"], "fuzz"),
+    (["--radius", "1e-3", "--diameter", "-0.05"], "diameter = -0.05"),
+]
+
+
+@pytest.mark.parametrize("args, message", BAD_PACK_ARGS)
+def test_bad_pack_arguments(tmp_path, capsys, args, message):
+    out = tmp_path / "p.h5"
+    assert cli.main(["pack", *args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert message in err, err
+    assert not out.exists()
+
+
+def test_unknown_method_is_refused_by_the_parser(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "jcfpm.cli", "pack", "--method", "cubic", "--radius", "1e-3",
+                        "--out", str(tmp_path / "p.h5")], capture_output=True, text=True)
+    assert r.returncode == 2 and "invalid choice: 'cubic'" in r.stderr
+    assert not (tmp_path / "p.h5").exists()
+
+
+def test_inspect_of_a_missing_file(tmp_path, capsys):
+    assert cli.main(["inspect", str(tmp_path / "nothing.h5")]) == 2
+    assert "not found" in capsys.readouterr().err
+
+
+def test_unknown_config_key_stops_the_workflow_before_any_job(tmp_path):
+    pytest.importorskip("snakemake")
+    shutil.copy(ROOT / "Snakefile", tmp_path)
+    shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
+    shutil.copytree(ROOT / "config", tmp_path / "config")
+    cfg = tmp_path / "config" / "quick.yaml"
+    cfg.write_text(cfg.read_text().replace("seeds: 1 ", "seedz: 1 "))
+    r = subprocess.run([sys.executable, "-m", "snakemake", "--configfile", "config/quick.yaml", "-j1", "-n"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode != 0
+    assert "seedz" in r.stdout + r.stderr
+    assert not (tmp_path / "results").exists()
