@@ -83,9 +83,9 @@ def _bad_packings(tmp):
     cases.append((p, "nan.txt:1: non-finite value"))
     p = tmp / "overlap.h5"
     q = pos.copy()
-    q[1] = q[0] + [1.5e-3, 0, 0]  # 25 % overlap
+    q[-1] = q[0] - [1.5e-3, 0, 0]  # outside the grid, overlapping sphere 0 only, by 0.5 R
     write_packing(p, q, rad, {})
-    cases.append((p, "overlap by 50.0 % of the smaller radius"))
+    cases.append((p, "overlap by 50.0 % of the smaller radius (at most 5 % allowed)"))
     p = tmp / "outside.h5"
     write_packing(p, pos, rad, {"shape": "cylinder", "diameter": 0.004, "height": 0.02})
     cases.append((p, "lies outside the cylinder specimen"))
