@@ -159,12 +159,12 @@ def read_packing(path):
 # ----------------------------------------------------------------------------- run files
 HISTORY_UNITS = {
     "step": "-", "time": "s", "strain": "-", "stress": "Pa", "broken_tensile": "-",
-    "broken_shear": "-", "kinetic_energy": "J", "n_interactions": "-",
+    "broken_shear": "-", "kinetic_energy": "J", "work": "J", "n_interactions": "-",
 }
 FINAL_UNITS = {
     "positions": "m", "velocities": "m/s", "radii": "m", "bond_ids": "-", "bond_broken": "-",
     "bond_mode": "0 intact, 1 tensile, 2 shear", "bond_break_step": "-", "bond_break_strain": "-",
-    "bottom_layer": "-", "top_layer": "-",
+    "bottom_layer": "-", "top_layer": "-", "positions0": "m",
 }
 ATTR_UNITS = {
     "ucs": "Pa", "strain_at_peak": "-", "young_modulus": "Pa", "dt": "s", "wall_time_s": "s",

@@ -115,7 +115,10 @@ class ProgressPrinter:
 
 
 HISTORY_KEYS = ("step", "time", "strain", "stress", "broken_tensile", "broken_shear", "kinetic_energy",
-                "n_interactions")
+                "work", "n_interactions")
+
+#: a sphere this many specimen sizes from the specimen's centre means the run has blown up
+ESCAPE_FACTOR = 2.0
 
 
 def set_threads(threads, n):
@@ -138,6 +141,7 @@ class UniaxialTest:
         set_threads(params["threads"], len(radii))
         positions = np.ascontiguousarray(positions, dtype=np.float64)
         radii = np.ascontiguousarray(radii, dtype=np.float64)
+        self.pos0 = positions.copy()  # initial positions (n, 3) [m], input order
         t_setup = time.time()
         bottom, top = loaded_layers(positions, radii)
         if not bottom.any() or not top.any():
@@ -168,6 +172,11 @@ class UniaxialTest:
         sc.fixed_z[self.top_s] = 1
         sc.prepare(params["verlet_margin"] * float(sc.radius.min()))
         self.setup_s = time.time() - t_setup
+        # divergence watch: energy balance and escaping spheres
+        self.ke0 = sc.kinetic_energy()
+        self.work = 0.0
+        self.centre = 0.5 * (positions.min(axis=0) + positions.max(axis=0))
+        self.size = float(np.max(np.ptp(positions, axis=0)))
         self.hist = {k: [] for k in HISTORY_KEYS}
         self.next_rec = params["record_every"]
         self.peak = 0.0
@@ -228,12 +237,20 @@ class UniaxialTest:
         sc, p, h = self.sc, self.params, self.hist
         sig, eps, ke = self.stress(), self.strain(), sc.kinetic_energy()
         bt, bs = sc.broken_counts()
+        # work of the platens [J]: A h0 * integral of sigma d(eps), trapezoids between samples
+        s0, e0 = (h["stress"][-1], h["strain"][-1]) if h["stress"] else (0.0, 0.0)
+        self.work += self.area * self.h0 * 0.5 * (s0 + sig) * (eps - e0)
         for k, v in (("step", sc.step), ("time", sc.step * sc.dt), ("strain", eps), ("stress", sig),
-                     ("broken_tensile", bt), ("broken_shear", bs), ("kinetic_energy", ke),
+                     ("broken_tensile", bt), ("broken_shear", bs), ("kinetic_energy", ke), ("work", self.work),
                      ("n_interactions", int(np.count_nonzero(sc.state[: sc.n_act])))):
             h[k].append(v)
-        if not (math.isfinite(sig) and math.isfinite(ke)):
-            self.status = f"diverged: non-finite stress or kinetic energy at step {sc.step}"
+        cause = self._divergence(sig, ke)
+        if cause:
+            zmax = int(np.max(np.bincount(np.concatenate([sc.ia[: sc.n_bonds], sc.ib[: sc.n_bonds]]),
+                                          minlength=sc.n))) if sc.n_bonds else 0
+            self.status = (f"diverged at step {sc.step}: {cause}; time step too large for this coordination "
+                           f"({sc.coordination():.1f} bonds per sphere, up to {zmax}): "
+                           f"try dt_safety <= {0.5 * p['dt_safety']:g}")
             return
         self.peak = max(self.peak, sig)
         if len(h["stress"]) > 20 and self.peak > 0 and sig < p["stop_fraction"] * self.peak:
@@ -242,6 +259,19 @@ class UniaxialTest:
             self.status = "max_strain"
         elif sc.step >= p["max_steps"]:
             self.status = "max_steps"
+
+    def _divergence(self, sig, ke):
+        """Why the run has blown up, or '' (checked at every history sample)."""
+        if not (math.isfinite(sig) and math.isfinite(ke)):
+            return "non-finite stress or kinetic energy"
+        # energy conservation: kinetic energy can never exceed the initial one plus the platens' work
+        # (healthy runs stay below 2 % of it; an explicit-integration instability exceeds it at once)
+        if ke > self.ke0 + max(self.work, 0.0) and ke > 1e-12:
+            return f"kinetic energy {ke:.3g} J exceeds the work put in, {self.ke0 + max(self.work, 0.0):.3g} J"
+        d = np.abs(self.sc.pos - self.centre).max()
+        if not math.isfinite(d) or d > ESCAPE_FACTOR * self.size:
+            return f"a sphere is {d / self.size:.1f} specimen sizes from the centre"
+        return ""
 
     # ------------------------------------------------------------------ output
     def result(self):
@@ -271,15 +301,15 @@ class UniaxialTest:
             bond_broken=(sc.broken_mode != 0).astype(np.int8), bond_mode=sc.broken_mode.copy(),
             bond_break_step=sc.broken_step.copy(),
             bond_break_strain=_strain_at_steps(sc.broken_step, hist),
-            bottom_layer=self.bottom_in, top_layer=self.top_in,
+            bottom_layer=self.bottom_in, top_layer=self.top_in, positions0=self.pos0,
         )
         history = {k: np.asarray(v) for k, v in hist.items()}
         return dict(attrs=out_attrs, params=dict(self.params), history=history, final=final)
 
     # ------------------------------------------------------------------ checkpoints
     STATE_SCALARS = ("compat", "area", "area_note", "h0", "v_half", "ref_bottom", "ref_top", "next_rec",
-                     "peak", "wall_s", "setup_s", "jit_s")
-    STATE_ARRAYS = ("inv", "bottom_in", "top_in", "bot_s", "top_s")
+                     "peak", "wall_s", "setup_s", "jit_s", "ke0", "work", "size")
+    STATE_ARRAYS = ("inv", "bottom_in", "top_in", "bot_s", "top_s", "centre", "pos0")
 
     def checkpoint_state(self):
         """Everything needed to continue the run bit for bit: ``(arrays, scalars)``."""

@@ -81,3 +81,15 @@ def test_default_definitions_use_nominal_area(small):
     # strain = rate * time, exactly (the layers move at the imposed speed)
     h = res["history"]
     assert np.allclose(h["strain"], 0.5 * h["time"], rtol=1e-9)
+
+
+def test_too_large_time_step_is_detected_as_diverged_and_the_default_is_not(small):
+    pos, rad, attrs, _ = small
+    bad = run_uniaxial(pos, rad, validate_params(dict(threads=1, dt_safety=1.6, max_strain=0.001)), attrs)
+    st = bad["attrs"]["status"]
+    assert st.startswith("diverged at step ") and "try dt_safety <= 0.8" in st, st
+    assert bad["attrs"]["steps"] <= 300  # within a few hundred steps of the start
+    good = run_uniaxial(pos, rad, validate_params(dict(threads=1, max_strain=0.001)), attrs)
+    assert good["attrs"]["status"] == "max_strain"
+    h = good["history"]
+    assert np.all(h["kinetic_energy"] < 0.05 * h["work"][-1])
