@@ -20,6 +20,7 @@ include: "workflow/rules/packing.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/cracks.smk"
 
 
 rule all:

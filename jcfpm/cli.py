@@ -35,9 +35,21 @@ def cmd_simulate(a):
     from .loading import ProgressPrinter
     from .params import parse_assignments
 
+    on_sample = None
+    if a.vtk_every < 0:
+        raise InputError(f"--vtk-every {a.vtk_every}: must be >= 0 steps (0: no VTK output)")
+    if a.vtk_every:
+        from .vtk import VtkWriter
+
+        out = Path(a.out)
+        vtk_dir = Path(a.vtk_dir) if a.vtk_dir else out.with_name(out.stem + "_vtk")
+        on_sample = VtkWriter(vtk_dir, prefix=out.stem, every=a.vtk_every)
     at = simulate(a.packing, parse_assignments(a.param), a.out,
                   progress=None if a.quiet else ProgressPrinter(), overwrite=a.force or a.resume,
-                  resume=a.resume, checkpoint_every_s=a.checkpoint_every)
+                  resume=a.resume, checkpoint_every_s=a.checkpoint_every, on_sample=on_sample)
+    if on_sample is not None:
+        print(f"ParaView: {on_sample.pvd('particles')} and {on_sample.pvd('cracks')} "
+              f"({len(on_sample.frames['particles'])} frames)")
     print(f"{a.out}: status {at['status']}, UCS {_fmt_mpa(at['ucs'])} at strain {at['strain_at_peak']:.5f}, "
           f"E {at['young_modulus'] / 1e9:.2f} GPa, {at['steps']} steps in {at['wall_time_s']:.1f} s "
           f"({at['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s)")
@@ -110,6 +122,10 @@ def cmd_inspect(a):
             from .figures import plot_curves
             plot_curves([(run["history"]["strain"], run["history"]["stress"], path.stem)], png)
             print(f"figure: {png}")
+        if a.cracks is not None:
+            from .cracks import crack_figures
+            for png in crack_figures(path, Path(a.cracks) if a.cracks else path.parent, f"{path.stem}_cracks"):
+                print(f"figure: {png}")
         return 0
     pos, rad, attrs = io.read_packing(path)
     print(describe_packing(pos, rad, attrs, a.gamma))
@@ -148,12 +164,18 @@ def build_parser():
     s.add_argument("--resume", action="store_true", help="continue from OUT.checkpoint if there is one")
     s.add_argument("--checkpoint-every", type=float, default=300.0, metavar="SECONDS",
                    help="write OUT.checkpoint every SECONDS of wall time (0: never; default 300)")
+    s.add_argument("--vtk-every", type=int, default=0, metavar="N",
+                   help="write ParaView files (spheres, cracks, .pvd series) every N steps (0: off; default 0)")
+    s.add_argument("--vtk-dir", metavar="DIR", help="folder of the ParaView files (default: OUT without .h5 + _vtk)")
     s.set_defaults(func=cmd_simulate)
 
     s = sub.add_parser("inspect", help="summarise a run file or a packing")
     s.add_argument("file")
     s.add_argument("--plot", nargs="?", const="", default=None, metavar="PNG",
                    help="save the stress-strain curve (default: RUN.png)")
+    s.add_argument("--cracks", nargs="?", const="", default=None, metavar="DIR",
+                   help="save the crack figures of a run, RUN_cracks_{map,curve,slice}.png and .pdf, in DIR "
+                        "(default: beside RUN)")
     s.add_argument("--gamma", type=float, default=1.45, help="interaction range for the packing coordination")
     s.set_defaults(func=cmd_inspect)
     return p

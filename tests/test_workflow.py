@@ -46,6 +46,8 @@ def test_every_table_and_figure_exists_and_holds_numbers(quick):
     for f in (res / "figures").glob("fig_*.png"):
         assert f.stat().st_size > 5000 and f.with_suffix(".pdf").exists()
     assert list((res / "figures" / "slices").rglob("*.png"))
+    for name in ("map", "curve", "slice"):  # crack figures of the calibration case
+        assert (res / "figures" / f"cracks_calibration_{name}.png").stat().st_size > 5000
     report = (res / "report.md").read_text()
     assert "Table 5.1" in report and "MPa" in report
     # nothing half-written is left behind

@@ -12,3 +12,4 @@ dependencies:
   - matplotlib >=3.7
   - pyyaml >=6
   - jsonschema >=4
+  - meshio >=5

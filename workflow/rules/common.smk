@@ -76,5 +76,21 @@ def slice_files():
             for p in packing_files()]
 
 
+CRACK_FIGURES = ["map", "curve", "slice"]
+
+
+def crack_run(wildcards):
+    """The file that holds calibration/base/seed~1 (its own, or the study's that computes it)."""
+    for r in RUNS:
+        if (r["study"], r["variant"], r["seed"]) == ("calibration", "base", 1):
+            return r["path"]
+    raise ValueError("crack figures: the config has no calibration study with a base variant and seed 1")
+
+
+def crack_figure_files():
+    return [f"results/figures/cracks_calibration_{n}.{ext}" for n in CRACK_FIGURES for ext in ("png", "pdf")]
+
+
 def all_outputs():
-    return (["results/summary.h5", "results/report.md"] + table_files() + figure_files() + slice_files())
+    cracks = crack_figure_files() if any(r["study"] == "calibration" for r in RUNS) else []
+    return ["results/summary.h5", "results/report.md"] + table_files() + figure_files() + slice_files() + cracks

@@ -1,0 +1,15 @@
+# Crack figures of the calibration case (jcfpm.cracks.crack_figures): crack map at the peak and at
+# the end, broken bonds on the stress-strain curve, mid-plane displacement slice. Helpers in common.smk.
+rule crack_figures:
+    input:
+        run=crack_run,
+    output:
+        crack_figure_files(),
+    conda:
+        "../envs/jcfpm.yaml"
+    log:
+        "logs/crack_figures/calibration.log",
+    params:
+        prefix="cracks_calibration",
+    script:
+        "../scripts/cracks.py"
