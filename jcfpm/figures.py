@@ -9,7 +9,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from .io import atomic_path  # noqa: E402
-
 from .thesis import EXPERIMENT  # noqa: E402
 
 
@@ -19,18 +18,7 @@ def plot_curves(curves, png, title="Uniaxial compression", experiment=True, styl
     for i, (eps, sig, label) in enumerate(curves):
         kw = (styles or [{}] * len(curves))[i]
         ax.plot(eps, [s / 1e6 for s in sig], label=label, **kw)
-    if experiment:
-        ax.plot([EXPERIMENT["strain_at_peak"]], [EXPERIMENT["ucs"] / 1e6], "k*", ms=11,
-                label=f"experiment, Pando & Flores ({EXPERIMENT['ucs'] / 1e6:.2f} MPa at {EXPERIMENT['strain_at_peak']})")
-    ax.set_xlabel("axial strain [-]")
-    ax.set_ylabel("axial stress [MPa]")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    _save(fig, png)
+    _finish_stress_strain(fig, ax, png, title, experiment, fontsize=8)
     return Path(png)
 
 
@@ -55,18 +43,7 @@ def plot_study_curves(groups, png, title, experiment=True):
         g, m, lo, hi = mean_curve(curves)
         ax.plot(g, m / 1e6, color=c, label=f"{label} (mean of {len(curves)} seeds)")
         ax.fill_between(g, lo / 1e6, hi / 1e6, color=c, alpha=0.2, lw=0)
-    if experiment:
-        ax.plot([EXPERIMENT["strain_at_peak"]], [EXPERIMENT["ucs"] / 1e6], "k*", ms=11,
-                label=f"experiment, Pando & Flores ({EXPERIMENT['ucs'] / 1e6:.2f} MPa at {EXPERIMENT['strain_at_peak']})")
-    ax.set_xlabel("axial strain [-]")
-    ax.set_ylabel("axial stress [MPa]")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    _save(fig, png)
+    _finish_stress_strain(fig, ax, png, title, experiment, fontsize=7)
 
 
 def plot_trend(series, png, xlabel, ylabel, title, reference=None):
@@ -82,6 +59,22 @@ def plot_trend(series, png, xlabel, ylabel, title, reference=None):
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, png)
+
+
+def _finish_stress_strain(fig, ax, png, title, experiment, fontsize):
+    """Experiment point, axes in MPa and strain, legend; save PNG and PDF."""
+    if experiment:
+        ax.plot([EXPERIMENT["strain_at_peak"]], [EXPERIMENT["ucs"] / 1e6], "k*", ms=11,
+                label=f"experiment, Pando & Flores ({EXPERIMENT['ucs'] / 1e6:.2f} MPa at {EXPERIMENT['strain_at_peak']})")
+    ax.set_xlabel("axial strain [-]")
+    ax.set_ylabel("axial stress [MPa]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=fontsize)
     fig.tight_layout()
     _save(fig, png)
 

@@ -525,18 +525,9 @@ def rsa(radius, fuzz, rng, shape, lo, hi, vol, tries_per_volume=RSA_TRIES_PER_VO
     return pos[:n].copy(), rad[:n].copy(), info
 
 
-def make_packing(method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter=0.05, height=0.1,
-                 box=None):
-    """Generate a packing of the specimen.
-
-    method : "random" | "hexagonal" | "rsa"; radius : mean radius r [m]; fuzz : relative
-    radius spread [-], radii in r (1 +/- fuzz), 0 <= fuzz < 1; seed : integer >= 0;
-    shape : "cylinder" (diameter, height [m]) | "box" (box = (lx, ly, lz) [m]).
-
-    Returns (positions (n, 3) float64 [m], radii (n,) float64 [m], attrs dict) where attrs
-    holds every argument, the specimen size, ``solid_fraction`` [-], ``n_particles`` and
-    method-specific entries.  Raises :class:`jcfpm.io.InputError` on bad arguments.
-    """
+def check_arguments(method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter=0.05, height=0.1, box=None):
+    """Validate :func:`make_packing` arguments without generating anything (the workflow calls this
+    for every packing before any job starts).  Returns ``(radius, fuzz, seed, specimen)``."""
     if method not in METHODS:
         raise InputError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     lo, hi, vol, size_attrs, scale, scale_name = _specimen(shape, diameter, height, box)
@@ -558,7 +549,23 @@ def make_packing(method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter=0.
                          "(a regular lattice has one radius)")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError(f"seed = {seed!r}: must be an integer >= 0")
-    seed = int(seed)
+    return r, f, int(seed), (lo, hi, vol, size_attrs)
+
+
+def make_packing(method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter=0.05, height=0.1,
+                 box=None):
+    """Generate a packing of the specimen.
+
+    method : "random" | "hexagonal" | "rsa"; radius : mean radius r [m]; fuzz : relative
+    radius spread [-], radii in r (1 +/- fuzz), 0 <= fuzz < 1; seed : integer >= 0;
+    shape : "cylinder" (diameter, height [m]) | "box" (box = (lx, ly, lz) [m]).
+
+    Returns (positions (n, 3) float64 [m], radii (n,) float64 [m], attrs dict) where attrs
+    holds every argument, the specimen size, ``solid_fraction`` [-], ``n_particles`` and
+    method-specific entries.  Raises :class:`jcfpm.io.InputError` on bad arguments.
+    """
+    r, f, seed, (lo, hi, vol, size_attrs) = check_arguments(method, radius, fuzz, seed, shape, diameter,
+                                                            height, box)
 
     extra = {}
     if method == "hexagonal":

@@ -31,6 +31,23 @@ def packing_path(method, radius, fuzz, seed):
     return f"results/packings/method~{method}/radius~{fmt(float(radius))}/fuzz~{fmt(float(fuzz))}/seed~{seed}.h5"
 
 
+def specimen_arguments(config):
+    """The specimen keyword arguments of :func:`jcfpm.packing.make_packing` from the config."""
+    spec = config.get("specimen") or {}
+    shape = spec.get("shape", "cylinder")
+    return dict(shape=shape, diameter=spec.get("diameter", 0.05), height=spec.get("height", 0.1),
+                box=spec.get("box") if shape == "box" else None)
+
+
+def _check_packing(where, packing, seed, config):
+    from .packing import check_arguments
+
+    try:
+        check_arguments(packing["method"], packing["radius"], packing["fuzz"], seed, **specimen_arguments(config))
+    except InputError as e:
+        raise InputError(f"{where}: {e}") from None
+
+
 def _variants(study_name, study):
     vary = study.get("vary") or {}
     for k in vary:
@@ -73,6 +90,7 @@ def expand_studies(config):
             except InputError as e:
                 raise InputError(f"studies.{name} ({values or 'base'}): {e}") from None
             params.pop("threads")  # set by the rule, not by the study
+            _check_packing(f"studies.{name} ({values or 'base'})", packing, 1, config)
             variant = "/".join(f"{k}~{fmt(v)}" for k, v in values.items()) or "base"
             for seed in range(1, n_seeds + 1):
                 ident = (packing["method"], float(packing["radius"]), float(packing["fuzz"]), seed,
@@ -95,5 +113,6 @@ def packing_requests(config, runs):
     tab = config.get("packing_table") or {}
     for method in tab.get("methods", ["random"]):
         for radius in tab.get("radii", []):
+            _check_packing("packing_table", {"method": method, "radius": radius, "fuzz": 0.0}, 1, config)
             need.add((method, float(radius), 0.0, 1))
     return sorted(need)

@@ -2,18 +2,15 @@
 
 Workflow config errors are tested in tests/test_workflow.py (bad value) and here (unknown key).
 """
-import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import copy_workflow, run_snakemake
 
 from jcfpm import cli
-from jcfpm.io import write_packing, write_run
-
-ROOT = Path(__file__).resolve().parents[1]
+from jcfpm.io import write_packing
 
 
 def _grid(n=3, r=1e-3, gap=1.05):
@@ -148,15 +145,19 @@ def test_inspect_of_a_missing_file(tmp_path, capsys):
     assert "not found" in capsys.readouterr().err
 
 
-def test_unknown_config_key_stops_the_workflow_before_any_job(tmp_path):
+@pytest.mark.parametrize("old, new, message", [
+    ("vary: {gamma: [1.3, 1.45]}", "vary: {gamma: [0.8, 1.45]}", "gamma = 0.8"),
+    ("seeds: 1 ", "seedz: 1 ", "seedz"),
+    ("vary: {fuzz: [0.0, 0.3]}", "vary: {fuzz: [0.0, 1.3]}", "fuzz"),
+])
+def test_bad_config_stops_the_workflow_before_any_job(tmp_path, old, new, message):
     pytest.importorskip("snakemake")
-    shutil.copy(ROOT / "Snakefile", tmp_path)
-    shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
-    shutil.copytree(ROOT / "config", tmp_path / "config")
+    copy_workflow(tmp_path)
     cfg = tmp_path / "config" / "quick.yaml"
-    cfg.write_text(cfg.read_text().replace("seeds: 1 ", "seedz: 1 "))
-    r = subprocess.run([sys.executable, "-m", "snakemake", "--configfile", "config/quick.yaml", "-j1", "-n"],
-                       cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    text = cfg.read_text()
+    assert old in text
+    cfg.write_text(text.replace(old, new))
+    r = run_snakemake(tmp_path, "-n")
     assert r.returncode != 0
-    assert "seedz" in r.stdout + r.stderr
+    assert message in r.stdout + r.stderr
     assert not (tmp_path / "results").exists()

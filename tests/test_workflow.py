@@ -1,29 +1,16 @@
 """End to end: the quick profile of the Snakemake pipeline in a temporary directory."""
 import csv
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import h5py
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = [sys.executable, "-m", "snakemake"]
-
-
-def _snakemake(cwd, *args):
-    return subprocess.run(SNAKEMAKE + ["--configfile", "config/quick.yaml", "-j2", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=900)
+from conftest import copy_workflow
+from conftest import run_snakemake as _snakemake
 
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     pytest.importorskip("snakemake")
-    wd = tmp_path_factory.mktemp("quick")
-    shutil.copy(ROOT / "Snakefile", wd)
-    shutil.copytree(ROOT / "workflow", wd / "workflow")
-    shutil.copytree(ROOT / "config", wd / "config")
+    wd = copy_workflow(tmp_path_factory.mktemp("quick"))
     r = _snakemake(wd)
     assert r.returncode == 0, r.stderr[-4000:]
     return wd
@@ -82,19 +69,6 @@ def test_rerun_does_nothing_and_a_changed_variant_reruns_alone(quick):
         assert {"aggregate", "figures", "report"} <= set(jobs)
     finally:
         cfg.write_text(text)
-
-
-def test_bad_config_fails_before_any_job_with_the_key_named(tmp_path):
-    pytest.importorskip("snakemake")
-    shutil.copy(ROOT / "Snakefile", tmp_path)
-    shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
-    shutil.copytree(ROOT / "config", tmp_path / "config")
-    cfg = tmp_path / "config" / "quick.yaml"
-    cfg.write_text(cfg.read_text().replace("vary: {gamma: [1.3, 1.45]}", "vary: {gamma: [0.8, 1.45]}"))
-    r = _snakemake(tmp_path, "-n")
-    assert r.returncode != 0
-    assert "gamma = 0.8" in r.stdout + r.stderr
-    assert not (tmp_path / "results").exists()
 
 
 def _is_number(v):

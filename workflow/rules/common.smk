@@ -1,7 +1,7 @@
 # Validation and the helpers that map the config to files. All logic lives in jcfpm.study.
 from snakemake.utils import validate
 
-from jcfpm.study import expand_studies, packing_path, packing_requests
+from jcfpm.study import expand_studies, packing_path, packing_requests, specimen_arguments
 from jcfpm.report import STUDY_FIGURES
 
 
@@ -42,7 +42,7 @@ def run_params(wildcards):
 
 
 def specimen():
-    return config.get("specimen", {})
+    return specimen_arguments(config)
 
 
 def run_index():

@@ -7,7 +7,6 @@ sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))  # this repository
 
 from jcfpm.api import pack  # noqa: E402
 
-w, spec = snakemake.wildcards, snakemake.params.specimen  # noqa: F821
+w = snakemake.wildcards  # noqa: F821
 pack(snakemake.output[0], w.method, float(w.radius), fuzz=float(w.fuzz), seed=int(w.seed),  # noqa: F821
-     shape=spec.get("shape", "cylinder"), diameter=spec.get("diameter", 0.05), height=spec.get("height", 0.1),
-     box=spec.get("box") if spec.get("shape") == "box" else None)
+     **snakemake.params.specimen)  # noqa: F821
