@@ -120,10 +120,10 @@ def read_yade_text(path):
 
 
 def write_yade_text(path, positions, radii):
-    """Write a Yade SpherePack text file readable by ``SpherePack.load``."""
+    """Write a Yade SpherePack text file readable by ``SpherePack.load`` (no header line:
+    Yade 2023.02a refuses comment lines)."""
     with atomic_path(path) as tmp:
         with open(tmp, "w") as fh:
-            fh.write("# x y z r clumpId [m]; written by jcfpm %s\n" % __version__)
             for (x, y, z), r in zip(positions, radii):
                 fh.write(f"{x:.17g} {y:.17g} {z:.17g} {r:.17g} -1\n")
 
