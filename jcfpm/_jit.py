@@ -1,8 +1,8 @@
 """All numba flags in one place (PySDM style).
 
 ``JIT_FLAGS`` is for serial kernels, ``PAR_FLAGS`` for kernels with ``prange``.
-``cache=True`` stores the machine code next to the sources, so a second process
-starts simulating within seconds.  ``fastmath`` stays off: it would let LLVM
+``cache=True`` stores the machine code (in ``__pycache__/numba-<hash of the kernel
+sources>``), so a second process starts simulating within seconds.  ``fastmath`` stays off: it would let LLVM
 reorder sums and break bitwise reproducibility.
 
 Threading layer: OpenMP, else numba's own workqueue, TBB last.  With the TBB layer
@@ -10,9 +10,23 @@ found on this kind of machine every parallel launch leaked about 7 kB and slowed
 as the process aged (benchmarks/results/profile_step.json); a user's
 ``NUMBA_THREADING_LAYER`` still wins.
 """
+import hashlib
 import os
+from pathlib import Path
 
 import numba
+
+# Numba invalidates a cached function only when its own file changes, not when a kernel it
+# calls from another file does (engine.run_steps calls contact and integrate): a stale cache
+# then runs old physics.  Keying the cache folder on the sources of all kernel modules makes
+# any edit recompile everything.  A user's NUMBA_CACHE_DIR still wins.
+_KERNEL_SOURCES = ("_jit.py", "contact.py", "integrate.py", "engine.py", "packing.py")
+if "NUMBA_CACHE_DIR" not in os.environ:
+    _here = Path(__file__).resolve().parent
+    _h = hashlib.sha256()
+    for _name in _KERNEL_SOURCES:
+        _h.update((_here / _name).read_bytes())
+    numba.config.CACHE_DIR = str(_here / "__pycache__" / f"numba-{_h.hexdigest()[:16]}")
 
 if "NUMBA_THREADING_LAYER" not in os.environ and "NUMBA_THREADING_LAYER_PRIORITY" not in os.environ:
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]

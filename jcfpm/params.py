@@ -56,7 +56,7 @@ PARAMS = {
     "strain_rate": Param(0.5, float, "1/s", "axial strain rate (total platen speed / initial length)", 0.0, True, 1000.0, False),
     "stop_fraction": Param(0.5, float, "-", "stop once the stress falls below this fraction of the peak", 0.0, False, 1.0, True),
     "max_strain": Param(0.01, float, "-", "stop at this axial strain", 0.0, True, 0.5, False),
-    "max_steps": Param(2_000_000, int, "-", "stop after this many steps", 1, False),
+    "max_steps": Param(2_000_000, int, "-", "stop after this many steps", 1, False, 2_000_000_000, False),
     "record_every": Param(100, int, "steps", "history sampling interval", 1, False),
     "verlet_margin": Param(0.1, float, "R_min", "neighbour-list margin, in units of the smallest radius", 0.0, True, 10.0, False),
     "yade_compat": Param(False, bool, "-", "use Yade's stress area (approxSectionArea) and gauge length L0"),

@@ -85,7 +85,7 @@ class Scene:
         pairs = pairs_within(self.pos, self.radius, p["gamma"])
         nb = len(pairs)
         self.n_bonds = nb
-        cap = nb + max(self.n, 64)
+        cap = nb + max(self.n // 10, 64)  # room for new contacts; grown on demand
         self._alloc(cap)
         a = pairs[:, 0]
         b = pairs[:, 1]
@@ -100,7 +100,7 @@ class Scene:
         self.normal[:nb] = dvec / dist[:, None]
         self.n_act = nb
         self.broken_mode = np.zeros(nb, dtype=np.int8)
-        self.broken_step = np.full(nb, -1, dtype=np.int64)
+        self.broken_step = np.full(nb, -1, dtype=np.int32)
         self.rebuild_csr()
 
     def _alloc(self, cap):

@@ -91,6 +91,7 @@ properties:
   max_steps:
     type: integer
     minimum: 1
+    maximum: 2000000000
     default: 2000000
     description: stop after this many steps [-]
   record_every:
