@@ -52,7 +52,7 @@ studies:
   packing:                 # Fig. 5.17-5.20, Table 5.2: random against hexagonal
     description: random against hexagonal packing
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
-    vary: {method: [random, hexagonal], radius: [0.75e-3, 1.0e-3, 1.25e-3]}  # generators x radii [m]
+    vary: {method: [random, hexagonal], radius: [0.75e-3, 1.0e-3, 1.25e-3]}  # generators x radii [m]; 0.5 mm left out: hexagonal 0.5 mm alone is ~2 h here
     seeds: 1               # hexagonal packings do not depend on the seed
   fuzz:                    # Fig. 5.21-5.24: poly-disperse packings
     description: poly-disperse packings (fuzz)

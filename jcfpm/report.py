@@ -225,7 +225,16 @@ def _trend_text(df, study, key):
     if len(g) < 2:
         return None
     diffs = np.diff(g.to_numpy())
-    shape = "increases" if np.all(diffs > 0) else "decreases" if np.all(diffs < 0) else "is not monotonic"
+    if np.all(diffs > 0):
+        shape = "increases"
+    elif np.all(diffs < 0):
+        shape = "decreases"
+    elif np.all(diffs >= 0):
+        shape = "increases, then levels off (equal values)"
+    elif np.all(diffs <= 0):
+        shape = "decreases, then levels off (equal values)"
+    else:
+        shape = "is not monotonic"
     vals = ", ".join(f"{k:g}: {v / 1e6:.2f} MPa" for k, v in g.items())
     return f"mean UCS {shape} with {key} ({vals})"
 

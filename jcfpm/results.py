@@ -149,7 +149,12 @@ def markdown(df, title=None, floatfmt=".4g"):
         for c in cols:
             v = r[c]
             if isinstance(v, (float, np.floating)):
-                cells.append("" if np.isnan(v) else format(v, floatfmt))
+                if np.isnan(v):
+                    cells.append("")
+                elif float(v).is_integer() and abs(v) >= 1000:  # counts: all digits
+                    cells.append(str(int(v)))
+                else:
+                    cells.append(format(v, floatfmt))
             else:
                 cells.append(str(v))
         out.append("| " + " | ".join(cells) + " |")
