@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import platform
 import statistics
@@ -137,7 +136,6 @@ def main(argv=None):
     R = a.repeats
 
     # the whole loop, as run_uniaxial drives it (including rebuilds when they come)
-    rb0 = sc.n_rebuild
     t_loop, _ = median_time(lambda: sc.advance(100), max(R // 3, 5))
     loop_per_step = t_loop / 100
     t0 = time.perf_counter()

@@ -23,7 +23,6 @@ import argparse
 import json
 import os
 import platform
-import resource
 import shutil
 import statistics
 import subprocess
@@ -32,61 +31,39 @@ import tempfile
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _measure import proc_status_mb, read_rss, timed_cmd  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 RESULTS = HERE / "results"
 PACKS = HERE / "packings"
 
 
-def _proc_status_mb(key):
-    """VmRSS / VmHWM of this process [MiB] from /proc (VmHWM starts fresh at exec, unlike ru_maxrss)."""
-    try:
-        for line in open("/proc/self/status"):
-            if line.startswith(key + ":"):
-                return int(line.split()[1]) / 1024.0
-    except OSError:
-        pass
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-
-
-def _timed_cmd(cmd, rss_file):
-    """Wrap ``cmd`` in /usr/bin/time (if present) so that the peak RSS is the command's own:
-    Linux carries ru_maxrss over fork+exec, so wait4 from a large parent would report the parent's."""
-    if os.path.exists("/usr/bin/time"):
-        return ["/usr/bin/time", "-f", "%M", "-o", str(rss_file)] + list(cmd)
-    return list(cmd)
-
-
-def _read_rss(rss_file, fallback):
-    try:
-        return int(Path(rss_file).read_text().split()[-1]) / 1024.0
-    except (OSError, ValueError, IndexError):
-        return fallback
-
 
 def _child(cmd, env=None, log=None):
     t0 = time.perf_counter()
     fh = open(log, "w") if log else subprocess.DEVNULL
     rss_file = Path(tempfile.mkstemp(prefix="rss_")[1])
-    p = subprocess.Popen(_timed_cmd(cmd, rss_file), stdout=fh, stderr=subprocess.STDOUT, env=env, cwd=str(ROOT))
+    p = subprocess.Popen(timed_cmd(cmd, rss_file), stdout=fh, stderr=subprocess.STDOUT, env=env, cwd=str(ROOT))
     _, status, ru = os.wait4(p.pid, 0)
     if log:
         fh.close()
-    rss = _read_rss(rss_file, ru.ru_maxrss / 1024.0)
+    rss = read_rss(rss_file, ru.ru_maxrss / 1024.0)
     rss_file.unlink(missing_ok=True)
     return os.waitstatus_to_exitcode(status), time.perf_counter() - t0, rss
 
 
 def worker(spec_path, out_path):
     t_start = time.perf_counter()
-    rss0 = _proc_status_mb("VmRSS")
+    rss0 = proc_status_mb("VmRSS")
     spec = json.loads(Path(spec_path).read_text())
     import numpy as np  # noqa: F401
     from jcfpm.io import read_packing
     from jcfpm.loading import run_uniaxial
     from jcfpm.params import validate_params
     t_imp = time.perf_counter() - t_start
-    rss_imp = _proc_status_mb("VmRSS")
+    rss_imp = proc_status_mb("VmRSS")
     pos, rad, attrs = read_packing(spec["packing"])
     params = validate_params(dict(threads=spec["threads"], max_steps=spec["steps"], record_every=100))
     t0 = time.perf_counter()
@@ -99,7 +76,7 @@ def worker(spec_path, out_path):
                particle_steps_per_s=float(at["particle_steps_per_s"]),
                ns_per_particle_step=1e9 / float(at["particle_steps_per_s"]),
                rss_start_mb=rss0, rss_after_imports_mb=rss_imp,
-               rss_peak_mb=_proc_status_mb("VmHWM"),
+               rss_peak_mb=proc_status_mb("VmHWM"),
                process_s=time.perf_counter() - t_start)
     Path(out_path).write_text(json.dumps(out))
     return 0

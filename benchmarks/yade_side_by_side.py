@@ -26,7 +26,6 @@ import json
 import math
 import os
 import platform
-import resource
 import shutil
 import subprocess
 import sys
@@ -34,36 +33,14 @@ import tempfile
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _measure import proc_status_mb, read_rss, timed_cmd  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 RESULTS = HERE / "results"
 SCENE = HERE / "yade_uniax_scene.py"
 
-
-def _proc_status_mb(key):
-    """VmRSS / VmHWM of this process [MiB] from /proc (VmHWM starts fresh at exec, unlike ru_maxrss)."""
-    try:
-        for line in open("/proc/self/status"):
-            if line.startswith(key + ":"):
-                return int(line.split()[1]) / 1024.0
-    except OSError:
-        pass
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-
-
-def _timed_cmd(cmd, rss_file):
-    """Wrap ``cmd`` in /usr/bin/time (if present) so that the peak RSS is the command's own:
-    Linux carries ru_maxrss over fork+exec, so wait4 from a large parent would report the parent's."""
-    if os.path.exists("/usr/bin/time"):
-        return ["/usr/bin/time", "-f", "%M", "-o", str(rss_file)] + list(cmd)
-    return list(cmd)
-
-
-def _read_rss(rss_file, fallback):
-    try:
-        return int(Path(rss_file).read_text().split()[-1]) / 1024.0
-    except (OSError, ValueError, IndexError):
-        return fallback
 
 #: jcfpm parameter -> key of the Yade scene script
 YADE_KEYS = {"gamma": "gamma", "cohesion": "coh", "tensile_strength": "ts", "dt_safety": "dts",
@@ -76,10 +53,10 @@ def _run_child(cmd, log, env=None):
     t0 = time.perf_counter()
     rss_file = Path(str(log) + ".maxrss")
     with open(log, "w") as fh:
-        p = subprocess.Popen(_timed_cmd(cmd, rss_file), stdout=fh, stderr=subprocess.STDOUT, env=env, cwd=str(ROOT))
+        p = subprocess.Popen(timed_cmd(cmd, rss_file), stdout=fh, stderr=subprocess.STDOUT, env=env, cwd=str(ROOT))
         _, status, ru = os.wait4(p.pid, 0)
     p.returncode = os.waitstatus_to_exitcode(status)
-    rss = _read_rss(rss_file, ru.ru_maxrss / 1024.0)
+    rss = read_rss(rss_file, ru.ru_maxrss / 1024.0)
     return p.returncode, time.perf_counter() - t0, rss, ru.ru_utime + ru.ru_stime
 
 
@@ -95,19 +72,19 @@ def write_yade_plain(path, positions, radii):
 # ----------------------------------------------------------------------------- worker
 def worker(spec_path, out_path):
     """Child process: run jcfpm once and write attrs + history as JSON."""
-    base_rss = _proc_status_mb("VmRSS")
+    base_rss = proc_status_mb("VmRSS")
     spec = json.loads(Path(spec_path).read_text())
     from jcfpm.io import read_packing
     from jcfpm.loading import run_uniaxial
     from jcfpm.params import validate_params
-    import_rss = _proc_status_mb("VmRSS")
+    import_rss = proc_status_mb("VmRSS")
     pos, rad, attrs = read_packing(spec["packing"])
     params = validate_params(spec["params"])
     res = run_uniaxial(pos, rad, params, attrs)
     at = {k: (v.item() if hasattr(v, "item") else v) for k, v in res["attrs"].items()}
     out = dict(attrs=at, history={k: [float(x) for x in res["history"][k]] for k in ("step", "strain", "stress")},
                rss_start_mb=base_rss, rss_after_imports_mb=import_rss,
-               rss_peak_self_mb=_proc_status_mb("VmHWM"))
+               rss_peak_self_mb=proc_status_mb("VmHWM"))
     Path(out_path).write_text(json.dumps(out))
     sys.stdout.flush()
     # a process that ran numba's parallel kernels on 2 threads has been seen to take minutes to

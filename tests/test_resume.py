@@ -1,5 +1,4 @@
 """A run killed by a signal resumes from its checkpoint and gives the same curve, bit for bit."""
-import os
 import signal
 import subprocess
 import sys
