@@ -25,6 +25,7 @@ params:                    # simulation parameters of every run (names as in `jc
   yade_compat: false       # true: Yade's stress area and gauge length
   threads: 0               # ignored here: every job uses the rule's threads (snakemake --cores / profile)
 seeds: 3                   # default seeds (independent packings) per variant
+vtk_every: 0               # ParaView files every N steps of every run, in results/vtk/ (0: none)
 packing_table:             # Tables 4.2 / 5.2, Fig. 4.1 / 5.19: packings generated and counted only
   methods: [random, hexagonal]                         # generators compared
   radii: [0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]   # radii [m] (Table 4.2)

@@ -41,6 +41,11 @@ def run_params(wildcards):
     return _run(wildcards)["params"]
 
 
+def vtk_dir(wildcards):
+    """Where the ParaView files of a run go (config vtk_every > 0)."""
+    return f"results/vtk/{wildcards.study}/{wildcards.variant}/seed~{wildcards.seed}"
+
+
 def specimen():
     return specimen_arguments(config)
 

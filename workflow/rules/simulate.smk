@@ -11,6 +11,8 @@ rule simulate:
         "benchmarks/simulate/{study}/{variant}/seed~{seed}.tsv"
     params:
         sim=run_params,
+        vtk_every=config.get("vtk_every", 0),
+        vtk_dir=vtk_dir,
     threads: 1
     script:
         "../scripts/simulate.py"

@@ -58,6 +58,12 @@ properties:
     maximum: 100
     default: 3
     description: default number of seeds per variant
+  vtk_every:
+    type: integer
+    minimum: 0
+    maximum: 100000000
+    default: 0
+    description: "ParaView files every N steps for every run, in results/vtk/{study}/{variant}/seed~S/ (0: none)"
   packing_table:
     type: object
     additionalProperties: false

@@ -8,6 +8,11 @@ sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))  # this repository
 from jcfpm.api import simulate  # noqa: E402
 
 params = dict(snakemake.params.sim, threads=snakemake.threads)  # noqa: F821
+on_sample = None
+if snakemake.params.vtk_every:  # noqa: F821
+    from jcfpm.vtk import VtkWriter
+
+    on_sample = VtkWriter(snakemake.params.vtk_dir, prefix="run", every=snakemake.params.vtk_every)  # noqa: F821
 # a job killed before finishing left a checkpoint: continue from it
-at = simulate(snakemake.input.packing, params, snakemake.output[0], resume=True)  # noqa: F821
+at = simulate(snakemake.input.packing, params, snakemake.output[0], resume=True, on_sample=on_sample)  # noqa: F821
 print({k: at[k] for k in ("status", "ucs", "strain_at_peak", "young_modulus", "steps", "wall_time_s")})
