@@ -297,7 +297,7 @@ class UniaxialTest:
         b_in = sc.order[sc.ib[: sc.n_bonds]]
         final = dict(
             positions=sc.pos[inv], velocities=sc.vel[inv], radii=sc.radius[inv],
-            bond_ids=np.stack([np.minimum(a_in, b_in), np.maximum(a_in, b_in)], 1),
+            bond_ids=np.stack([np.minimum(a_in, b_in), np.maximum(a_in, b_in)], 1).astype(np.int32),
             bond_broken=(sc.broken_mode != 0).astype(np.int8), bond_mode=sc.broken_mode.copy(),
             bond_break_step=sc.broken_step.copy(),
             bond_break_strain=_strain_at_steps(sc.broken_step, hist),

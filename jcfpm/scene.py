@@ -26,22 +26,32 @@ from .engine import GROW, REBUILD, run_steps
 from .integrate import add_tail_forces, build_csr, gather_forces
 
 
-def pairs_within(pos, radius, factor, margin=0.0):
-    """Pairs (p, 2) int64, i < j, sorted, with |xj-xi| <= factor (Ri+Rj) + margin."""
+def pairs_within(pos, radius, factor, margin=0.0, chunk=1 << 20):
+    """Pairs (p, 2) int64, i < j, sorted, with |xj-xi| <= factor (Ri+Rj) + margin.
+
+    Memory-lean: the distance filter runs in chunks (it is skipped when every pair that
+    scipy returns qualifies: equal radii and no margin), and the sort uses one int64 key.
+    """
     n = len(radius)
     if n < 2:
         return np.zeros((0, 2), dtype=np.int64)
     rmax = float(radius.max())
     tree = cKDTree(pos)
-    pairs = tree.query_pairs(r=factor * 2.0 * rmax + margin, output_type="ndarray").astype(np.int64)
+    pairs = np.asarray(tree.query_pairs(r=factor * 2.0 * rmax + margin, output_type="ndarray"), dtype=np.int64)
+    del tree
     if len(pairs) == 0:
         return pairs.reshape(0, 2)
-    d2 = np.sum((pos[pairs[:, 1]] - pos[pairs[:, 0]]) ** 2, axis=1)
-    lim = factor * (radius[pairs[:, 0]] + radius[pairs[:, 1]]) + margin
-    pairs = pairs[d2 <= lim * lim]
+    if margin != 0.0 or float(radius.min()) != rmax:
+        keep = np.empty(len(pairs), dtype=bool)
+        for s in range(0, len(pairs), chunk):
+            a, b = pairs[s:s + chunk, 0], pairs[s:s + chunk, 1]
+            d2 = np.sum((pos[b] - pos[a]) ** 2, axis=1)
+            lim = factor * (radius[a] + radius[b]) + margin
+            keep[s:s + chunk] = d2 <= lim * lim
+        pairs = pairs[keep]
     pairs.sort(axis=1)
-    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
-    return np.ascontiguousarray(pairs[order])
+    key = pairs[:, 0] * n + pairs[:, 1]
+    return np.ascontiguousarray(pairs[np.argsort(key, kind="stable")])
 
 
 def spatial_order(pos, cell):
@@ -87,17 +97,18 @@ class Scene:
         self.n_bonds = nb
         cap = nb + max(self.n // 10, 64)  # room for new contacts; grown on demand
         self._alloc(cap)
-        a = pairs[:, 0]
-        b = pairs[:, 1]
-        self.ia[:nb] = a
-        self.ib[:nb] = b
+        self.ia[:nb] = pairs[:, 0]
+        self.ib[:nb] = pairs[:, 1]
+        del pairs
         self.state[:nb] = contact.BONDED
-        ra = self.radius[a]
-        rb = self.radius[b]
-        dvec = self.pos[b] - self.pos[a]
-        dist = np.sqrt(np.sum(dvec ** 2, axis=1))
-        self.init_d[:nb] = ra + rb - dist
-        self.normal[:nb] = dvec / dist[:, None]
+        chunk = 1 << 18  # temporaries in chunks: the peak memory is the arrays themselves
+        for s in range(0, nb, chunk):
+            e = min(s + chunk, nb)
+            a, b = self.ia[s:e], self.ib[s:e]
+            dvec = self.pos[b] - self.pos[a]
+            dist = np.sqrt(np.sum(dvec ** 2, axis=1))
+            self.init_d[s:e] = self.radius[a] + self.radius[b] - dist
+            self.normal[s:e] = dvec / dist[:, None]
         self.n_act = nb
         self.broken_mode = np.zeros(nb, dtype=np.int8)
         self.broken_step = np.full(nb, -1, dtype=np.int32)
