@@ -177,12 +177,11 @@ class Scene:
         keys_i = self.ia[live].astype(np.int64) * n + self.ib[live]
         srt = np.argsort(keys_i, kind="stable")
         keys_sorted = keys_i[srt]
-        loc = np.searchsorted(keys_sorted, keys_c)
-        loc_c = np.minimum(loc, max(len(keys_sorted) - 1, 0))
-        found = (len(keys_sorted) > 0) & (keys_sorted[loc_c] == keys_c) if len(keys_sorted) else np.zeros(len(keys_c), bool)
         link = np.full(len(keys_c), -1, dtype=np.int64)
         if len(keys_sorted):
-            link[found] = live[srt[loc_c[found]]]
+            loc = np.minimum(np.searchsorted(keys_sorted, keys_c), len(keys_sorted) - 1)
+            found = keys_sorted[loc] == keys_c
+            link[found] = live[srt[loc[found]]]
         self.cand_link = link
         self.flag = np.zeros(len(keys_c), dtype=np.uint8)
         self.pos_ref = self.pos.copy()
