@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import thesis
 from .packing import coordination, make_packing, radius_histogram
 
 RADII = (0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3)
@@ -24,11 +25,9 @@ RADII = (0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3)
 FUZZES = (0.2, 0.4, 0.6)
 """Thesis fuzz coefficients [-] (Fig. 5.21-5.23, at r = 1.25 mm)."""
 
-# radius [mm] -> (count, solid fraction [%]) for the 50 x 100 mm cylinder
-THESIS_RANDOM = {0.25: (1604774, 53.5), 0.5: (194857, 52.0), 0.75: (56332, 50.0),
-                 1.0: (23112, 49.2), 1.25: (11569, 48.0)}
-THESIS_HEXAGONAL = {0.25: (None, 72.2), 0.5: (None, 70.19), 0.75: (None, 67.97),
-                    1.0: (None, 66.2), 1.25: (None, 65.0)}
+# radius [mm] -> (count, solid fraction [%]) for the 50 x 100 mm cylinder (thesis Tables 4.2, 5.2)
+THESIS_RANDOM = dict(thesis.TABLE_4_2)
+THESIS_HEXAGONAL = {r: (None, hexa) for r, (_, hexa) in thesis.TABLE_5_2.items()}
 YADE_RANDOM = {0.75: (56612, 51.0), 1.0: (23262, 49.6), 1.25: (11582, 48.3)}
 YADE_HEXAGONAL = {0.5: (263054, 70.1), 0.75: (76586, 68.9), 1.0: (31110, 66.4),
                   1.25: (15648, 65.2)}
@@ -58,15 +57,15 @@ def packing_row(method, radius, fuzz=0.0, seed=1, gammas=GAMMAS, **specimen):
         row[f"coordination_g{g:g}"] = round(coordination(pos, rad, g), 3)
     if fuzz == 0.0 and specimen.get("shape", "cylinder") == "cylinder" and \
             specimen.get("diameter", 0.05) == 0.05 and specimen.get("height", 0.1) == 0.1:
-        thesis = (THESIS_RANDOM if method == "random" else THESIS_HEXAGONAL if method == "hexagonal"
-                  else {}).get(rmm, (None, None))
+        ref = (THESIS_RANDOM if method == "random" else THESIS_HEXAGONAL if method == "hexagonal"
+               else {}).get(rmm, (None, None))
         yade = (YADE_RANDOM if method == "random" else YADE_HEXAGONAL if method == "hexagonal"
                 else {}).get(rmm, (None, None))
-        row.update(thesis_n=thesis[0], thesis_pct=thesis[1], yade_n=yade[0], yade_pct=yade[1])
-        if thesis[0]:
-            row["n_diff_pct"] = round(100 * (row["n"] / thesis[0] - 1), 2)
-        if thesis[1] is not None:
-            row["pct_diff_pp"] = round(row["solid_fraction_pct"] - thesis[1], 2)
+        row.update(thesis_n=ref[0], thesis_pct=ref[1], yade_n=yade[0], yade_pct=yade[1])
+        if ref[0]:
+            row["n_diff_pct"] = round(100 * (row["n"] / ref[0] - 1), 2)
+        if ref[1] is not None:
+            row["pct_diff_pp"] = round(row["solid_fraction_pct"] - ref[1], 2)
     return row, pos, rad
 
 
@@ -160,10 +159,8 @@ def plot_histogram(rad, path, title="", bins=12):
 
 
 def plot_solid_fraction(random_rows, hex_rows, path_fig41, path_fig519):
-    """Fig. 4.1 (random: ours, thesis, Yade) and Fig. 5.19 (random against hexagonal)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """Fig. 4.1 (random: ours, thesis, Yade) and Fig. 5.19 (random against hexagonal), PNG and PDF."""
+    from .figures import plot_trend
 
     def xy(rows):
         rows = sorted(rows, key=lambda r: r["radius_mm"])
@@ -173,34 +170,17 @@ def plot_solid_fraction(random_rows, hex_rows, path_fig41, path_fig519):
         ks = sorted(d)
         return ks, [d[k][1] for k in ks]
 
-    fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    ax.plot(*xy(random_rows), "o-", label="jcfpm random")
-    ax.plot(*ref(THESIS_RANDOM), "s--", label="thesis Table 4.2 (Yade)")
-    ax.plot(*ref(YADE_RANDOM), "^:", label="Yade 2023.02a randomDensePack")
-    ax.set_xlabel("particle radius [mm]")
-    ax.set_ylabel("solid fraction in the cylinder [%]")
-    ax.set_title("Fig. 4.1: solid fraction against radius (50 x 100 mm cylinder)", fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path_fig41, dpi=150)
-    plt.close(fig)
-
-    fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    ax.plot(*xy(random_rows), "o-", color="C0", label="jcfpm random")
-    ax.plot(*ref(THESIS_RANDOM), "s--", color="C0", alpha=0.6, label="thesis random")
+    xlabel, ylabel = "particle radius [mm]", "solid fraction in the cylinder [%]"
+    plot_trend([("jcfpm random", *xy(random_rows), None),
+                ("Yade 2023.02a randomDensePack", *ref(YADE_RANDOM), None)],
+               path_fig41, xlabel, ylabel, "Fig. 4.1: solid fraction against radius (50 x 100 mm cylinder)",
+               ("thesis Table 4.2 (Yade)", *ref(THESIS_RANDOM)))
+    series = [("jcfpm random", *xy(random_rows), None)]
     if hex_rows:
-        ax.plot(*xy(hex_rows), "o-", color="C3", label="jcfpm hexagonal")
-    ax.plot(*ref(THESIS_HEXAGONAL), "s--", color="C3", alpha=0.6, label="thesis hexagonal")
-    ax.plot(*ref(YADE_HEXAGONAL), "^:", color="C1", label="Yade regularHexa")
-    ax.set_xlabel("particle radius [mm]")
-    ax.set_ylabel("solid fraction in the cylinder [%]")
-    ax.set_title("Fig. 5.19 / Table 5.2: hexagonal against random", fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path_fig519, dpi=150)
-    plt.close(fig)
+        series.append(("jcfpm hexagonal", *xy(hex_rows), None))
+    series.append(("Yade regularHexa", *ref(YADE_HEXAGONAL), None))
+    plot_trend(series, path_fig519, xlabel, ylabel, "Fig. 5.19 / Table 5.2: hexagonal against random",
+               ("thesis Table 5.2, hexagonal", *ref(THESIS_HEXAGONAL)))
 
 
 # ----------------------------------------------------------------------------- driver
