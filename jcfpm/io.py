@@ -159,7 +159,7 @@ def read_packing(path):
 # ----------------------------------------------------------------------------- run files
 HISTORY_UNITS = {
     "step": "-", "time": "s", "strain": "-", "stress": "Pa", "broken_tensile": "-",
-    "broken_shear": "-", "kinetic_energy": "J", "work": "J", "n_interactions": "-",
+    "broken_shear": "-", "kinetic_energy": "J", "work": "J", "elastic_energy": "J", "n_interactions": "-",
 }
 FINAL_UNITS = {
     "positions": "m", "velocities": "m/s", "radii": "m", "bond_ids": "-", "bond_broken": "-",

@@ -115,7 +115,7 @@ class ProgressPrinter:
 
 
 HISTORY_KEYS = ("step", "time", "strain", "stress", "broken_tensile", "broken_shear", "kinetic_energy",
-                "work", "n_interactions")
+                "work", "elastic_energy", "n_interactions")
 
 #: a sphere this many specimen sizes from the specimen's centre means the run has blown up
 ESCAPE_FACTOR = 2.0
@@ -242,7 +242,7 @@ class UniaxialTest:
         self.work += self.area * self.h0 * 0.5 * (s0 + sig) * (eps - e0)
         for k, v in (("step", sc.step), ("time", sc.step * sc.dt), ("strain", eps), ("stress", sig),
                      ("broken_tensile", bt), ("broken_shear", bs), ("kinetic_energy", ke), ("work", self.work),
-                     ("n_interactions", int(np.count_nonzero(sc.state[: sc.n_act])))):
+                     ("elastic_energy", sc.elastic_energy()), ("n_interactions", int(np.count_nonzero(sc.state[: sc.n_act])))):
             h[k].append(v)
         cause = self._divergence(sig, ke)
         if cause:
