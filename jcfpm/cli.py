@@ -1,4 +1,4 @@
-"""Command line: ``jcfpm pack``, ``jcfpm simulate``, ``jcfpm inspect``.
+"""Command line: ``jcfpm pack``, ``jcfpm simulate``, ``jcfpm inspect``, ``jcfpm calibrate``.
 
 Exit codes: 0 success, 2 bad input (nothing written), 3 the run failed or diverged
 (a run file with its status is written so that nothing computed is lost).
@@ -132,6 +132,53 @@ def cmd_inspect(a):
     return 0
 
 
+# ----------------------------------------------------------------------------- calibrate
+def _bounds(items):
+    """``NAME`` or ``NAME=LO:HI`` (--free) into ``{name: (lo, hi) or None}``."""
+    out = {}
+    for it in items:
+        name, _, rng = it.partition("=")
+        name = name.strip()
+        if not rng:
+            out[name] = None
+            continue
+        lo, sep, hi = rng.partition(":")
+        try:
+            out[name] = (float(lo), float(hi))
+        except ValueError:
+            raise InputError(f"--free {it!r}: expected NAME or NAME=LO:HI (numbers, in the parameter's unit)") from None
+        if not sep:
+            raise InputError(f"--free {it!r}: expected NAME or NAME=LO:HI")
+    return out
+
+
+def cmd_calibrate(a):
+    from .calibrate import calibrate
+    from .params import parse_assignments
+
+    def numbers(items, what):
+        out = {}
+        for k, v in parse_assignments(items).items():
+            try:
+                out[k] = float(v)
+            except ValueError:
+                raise InputError(f"--{what} {k}={v!r}: not a number") from None
+        return out
+
+    res = calibrate(a.packing, parse_assignments(a.param), _bounds(a.free or ["cohesion", "tensile_strength", "young"]),
+                    numbers(a.target, "target"), a.out_dir, tolerance=numbers(a.tolerance, "tolerance"),
+                    max_evaluations=a.max_evaluations, secant_steps=a.secant_steps,
+                    tie_strengths=not a.untie_strengths, target_curve=a.target_curve,
+                    curve_keys=tuple(k.strip() for k in a.curve_targets.split(",") if k.strip()))
+    state = "converged" if res["converged"] else "NOT converged (best evaluation kept)"
+    print(f"{a.out_dir}: {state} after {res['evaluations']} evaluations ({res['runs']} runs, "
+          f"{res['wall_time_s']:.0f} s of runs): UCS {_fmt_mpa(res['ucs_mean'])} ± {res['ucs_std'] / 1e6:.3f} MPa, "
+          f"strain at peak {res['strain_at_peak_mean']:.5f} ± {res['strain_at_peak_std']:.5f}")
+    for k, v in res["parameters"].items():
+        print(f"  {k} = {v:.6g}")
+    return 0 if res["converged"] else 3
+
+
 # ----------------------------------------------------------------------------- main
 def build_parser():
     from .params import PARAMS
@@ -178,6 +225,28 @@ def build_parser():
                         "(default: beside RUN)")
     s.add_argument("--gamma", type=float, default=1.45, help="interaction range for the packing coordination")
     s.set_defaults(func=cmd_inspect)
+
+    s = sub.add_parser("calibrate", help="calibrate parameters to a UCS, strain at peak, slope or curve",
+                       description="Find parameters whose seed-mean response meets the targets: a scaling step, "
+                                   "secant steps, then a Nelder-Mead search (jcfpm.calibrate).")
+    s.add_argument("--packing", action="append", required=True, help="packing file; repeat for several seeds")
+    s.add_argument("--target", action="append", default=[], metavar="NAME=VALUE",
+                   help="ucs [Pa], strain_at_peak [-] or young_modulus [Pa] (secant 10-50 %% of the peak)")
+    s.add_argument("--target-curve", metavar="CSV", help="target curve: strain [-], stress [Pa] columns")
+    s.add_argument("--curve-targets", default="ucs,strain_at_peak", metavar="KEYS",
+                   help="what the target curve sets (default: ucs,strain_at_peak; young_modulus also possible)")
+    s.add_argument("--free", action="append", metavar="NAME[=LO:HI]",
+                   help="parameter to calibrate, with bounds in its unit (cohesion, tensile_strength, young, gamma; "
+                        "default: cohesion, tensile_strength, young)")
+    s.add_argument("--untie-strengths", action="store_true",
+                   help="move cohesion and tensile strength independently (default: one factor, ratio kept)")
+    s.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="run parameters (start values)")
+    s.add_argument("--tolerance", action="append", default=[], metavar="NAME=REL",
+                   help="relative tolerance per target (default ucs=0.005, strain_at_peak=0.025, young_modulus=0.02)")
+    s.add_argument("--max-evaluations", type=int, default=12, help="evaluations at most (each one run per packing)")
+    s.add_argument("--secant-steps", type=int, default=4, help="secant steps after the scaling step (default 4)")
+    s.add_argument("--out-dir", required=True, help="folder for summary.json, params.yaml, curves.csv, calibration.png")
+    s.set_defaults(func=cmd_calibrate)
     return p
 
 

@@ -87,3 +87,103 @@ def _save(fig, png):
     with atomic_path(pdf) as tmp:
         fig.savefig(tmp, format="pdf")
     plt.close(fig)
+
+
+def plot_calibration(curves, res, png, target_curve=None, title=None, mean_only=False):
+    """Calibrated model (each seed thin, their mean thick) against the targets (point and/or curve).
+    ``mean_only``: ``curves`` holds the mean curve alone."""
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    if mean_only:
+        ax.plot(curves[0][0], np.asarray(curves[0][1]) / 1e6, color="C0", lw=2,
+                label=f"calibrated model, mean of {res['seeds']} seeds")
+    for i, (e, s) in enumerate([] if mean_only else curves):
+        ax.plot(e, np.asarray(s) / 1e6, color="C0", lw=0.7, alpha=0.5, label="seeds" if i == 0 else None)
+    if len(curves) > 1 and not mean_only:
+        g, m, _, _ = mean_curve(curves)
+        ax.plot(g, m / 1e6, color="C0", lw=2, label=f"calibrated model, mean of {len(curves)} seeds")
+    if target_curve is not None:
+        ax.plot(target_curve[0], np.asarray(target_curve[1]) / 1e6, "k--", lw=1.5, label="target curve")
+    t = res["targets"]
+    if "ucs" in t and "strain_at_peak" in t:
+        ax.plot([t["strain_at_peak"]], [t["ucs"] / 1e6], "r*", ms=13,
+                label=f"target: {t['ucs'] / 1e6:.2f} MPa at strain {t['strain_at_peak']:.5f}")
+    elif "ucs" in t:
+        ax.axhline(t["ucs"] / 1e6, color="r", ls=":", label=f"target UCS {t['ucs'] / 1e6:.2f} MPa")
+    ax.plot([res["strain_at_peak_mean"]], [res["ucs_mean"] / 1e6], "o", mfc="none", mec="C0", ms=9,
+            label=f"model: {res['ucs_mean'] / 1e6:.2f} MPa at {res['strain_at_peak_mean']:.5f}")
+    p = res["parameters"]
+    text = ", ".join(f"{k} {v / 1e6:.3g} MPa" if k in ("cohesion", "tensile_strength") else
+                     f"E {v / 1e9:.3g} GPa" if k == "young" else f"{k} {v:.3g}" for k, v in p.items())
+    _finish_stress_strain(fig, ax, png, title or f"calibrated ({res['runs']} runs)\n{text}", experiment=False,
+                          fontsize=7)
+
+
+def _param_text(p):
+    return ", ".join(f"c {p['cohesion'] / 1e6:.2f} MPa" if k == "cohesion" else
+                     f"t {p['tensile_strength'] / 1e6:.2f} MPa" if k == "tensile_strength" else
+                     f"E {p['young'] / 1e9:.1f} GPa" if k == "young" else f"γ {p['gamma']:.2f}"
+                     for k in ("gamma", "cohesion", "tensile_strength", "young"))
+
+
+def plot_calibration_cases(cases, main, png):
+    """Non-uniqueness: mean curves of parameter sets calibrated to the same targets (left) and
+    their parameters relative to the main case (right).  ``cases = {name: {summary, curve}}``."""
+    import numpy as np
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.4), gridspec_kw={"width_ratios": [1.5, 1]})
+    names = list(cases)
+    for i, n in enumerate(names):
+        s, c = cases[n]["summary"], cases[n]["curve"]
+        ax.plot(c[:, 0], c[:, 1] / 1e6, color=f"C{i}", lw=2 if n == main else 1.3,
+                label=f"{n}: {_param_text(s['all_parameters'])}\n  UCS {s['ucs_mean'] / 1e6:.2f} MPa at "
+                      f"{s['strain_at_peak_mean']:.5f} ({s['runs']} runs)")
+    t = cases[main]["summary"]["targets"]
+    if "ucs" in t and "strain_at_peak" in t:
+        ax.plot([t["strain_at_peak"]], [t["ucs"] / 1e6], "k*", ms=12, label="target (experiment)")
+    ax.set_xlabel("axial strain [-]")
+    ax.set_ylabel("axial stress [MPa]")
+    ax.set_title("Same targets, different parameter sets (mean of seeds)")
+    ax.grid(alpha=0.3)
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=6.5)
+    keys = ["gamma", "cohesion", "tensile_strength", "young"]
+    ref = cases[main]["summary"]["all_parameters"]
+    w = 0.8 / max(len(names), 1)
+    for i, n in enumerate(names):
+        p = cases[n]["summary"]["all_parameters"]
+        bx.bar(np.arange(len(keys)) + (i - (len(names) - 1) / 2) * w, [p[k] / ref[k] for k in keys], w,
+               color=f"C{i}", label=n)
+    bx.axhline(1.0, color="k", lw=0.8)
+    bx.set_xticks(range(len(keys)), ["γ", "cohesion c", "tensile t", "Young E"])
+    bx.set_ylabel(f"parameter / value of case {main} [-]")
+    bx.set_title("Calibrated parameters")
+    bx.legend(fontsize=7)
+    bx.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    _save(fig, png)
+
+
+def plot_transfer(coarse, fine, png):
+    """Thesis Fig. 5.8: the finer model with the coarse model's parameters (before), recalibrated
+    to the coarse model's mean curve (after), and that curve.  Arguments: ``{summary, curve}``."""
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    sc, sf = coarse["summary"], fine["summary"]
+    rc, rf = 1e3 * sc["packing"]["radius"], 1e3 * sf["packing"]["radius"]
+    ax.plot(coarse["curve"][:, 0], coarse["curve"][:, 1] / 1e6, color="C1", lw=2,
+            label=f"{rc:g} mm, calibrated ({_param_text(sc['all_parameters'])})")
+    b = sf.get("baseline_curve")
+    if b:
+        ax.plot(b["strain"], np.asarray(b["stress"]) / 1e6, color="C0", lw=1, ls="--",
+                label=f"{rf:g} mm with the {rc:g} mm parameters")
+    ax.plot(fine["curve"][:, 0], fine["curve"][:, 1] / 1e6, color="C0", lw=2,
+            label=f"{rf:g} mm recalibrated ({_param_text(sf['all_parameters'])})")
+    t = sc["targets"]
+    is_experiment = abs(t.get("ucs", 0.0) - EXPERIMENT["ucs"]) < 0.01 * EXPERIMENT["ucs"]
+    _finish_stress_strain(fig, ax, png, f"Fig. 5.8: the {rf:g} mm model brought to the {rc:g} mm response\n"
+                          f"({sf['runs']} runs, RMS curve misfit {100 * sf.get('curve_misfit', float('nan')):.1f} % "
+                          f"of the peak)", experiment=is_experiment, fontsize=7)
