@@ -169,7 +169,7 @@ FINAL_UNITS = {
 ATTR_UNITS = {
     "ucs": "Pa", "strain_at_peak": "-", "young_modulus": "Pa", "dt": "s", "wall_time_s": "s",
     "setup_time_s": "s", "jit_load_time_s": "s", "particle_steps_per_s": "1/s", "stress_area": "m^2",
-    "gauge_length": "m", "layer_speed": "m/s",
+    "gauge_length": "m", "layer_speed": "m/s", "kinetic_energy_initial": "J",
 }
 
 

@@ -290,7 +290,7 @@ class UniaxialTest:
             broken_tensile=bt, broken_shear=bs, stress_area=self.area, stress_area_method=self.area_note,
             gauge_length=self.h0, layer_speed=self.v_half, n_bottom_layer=len(self.bot_s),
             n_top_layer=len(self.top_s), neighbour_rebuilds=sc.n_rebuild, threads=numba.get_num_threads(),
-            resumed_at_step=self.resumed_at, jcfpm_version=__version__,
+            resumed_at_step=self.resumed_at, kinetic_energy_initial=self.ke0, jcfpm_version=__version__,
         )
         inv = self.inv
         a_in = sc.order[sc.ia[: sc.n_bonds]]

@@ -39,6 +39,12 @@ def specimen_arguments(config):
                 box=spec.get("box") if shape == "box" else None)
 
 
+def run_identity(packing, seed, params):
+    """What makes two runs the same computation: packing (method, radius, fuzz), seed and parameters."""
+    return (packing["method"], float(packing["radius"]), float(packing["fuzz"]), int(seed),
+            tuple(sorted(params.items())))
+
+
 def _check_packing(where, packing, seed, config):
     from .packing import check_arguments
 
@@ -93,8 +99,7 @@ def expand_studies(config):
             _check_packing(f"studies.{name} ({values or 'base'})", packing, 1, config)
             variant = "/".join(f"{k}~{fmt(v)}" for k, v in values.items()) or "base"
             for seed in range(1, n_seeds + 1):
-                ident = (packing["method"], float(packing["radius"]), float(packing["fuzz"]), seed,
-                         tuple(sorted(params.items())))
+                ident = run_identity(packing, seed, params)
                 path = f"results/runs/{name}/{variant}/seed~{seed}.h5"
                 owner = ident not in owners
                 if owner:
