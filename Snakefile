@@ -1,5 +1,6 @@
 # jcfpm parameter study of the thesis (chapter 5): `snakemake -j2` (config/config.yaml),
-# `snakemake -j2 --configfile config/quick.yaml` for the quick profile.
+# `snakemake -j2 --configfile config/quick.yaml` for the quick profile, `snakemake -j2 calibrate` for the
+# automatic calibration (jcfpm.calibrate), `snakemake -j2 stability` for the speed/accuracy and stability study.
 import sys
 
 from snakemake.utils import min_version
@@ -21,6 +22,9 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/cracks.smk"
+include: "workflow/rules/stability.smk"
+include: "workflow/rules/failure_cases.smk"
+include: "workflow/rules/calibrate.smk"
 
 
 rule all:

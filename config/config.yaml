@@ -14,18 +14,35 @@ params:                    # simulation parameters of every run (names as in `jc
   residual_friction_deg: null  # residual friction angle after rupture [deg]; null = friction_deg (Yade)
   softening: 1.0           # tensile softening factor zeta [-]; 1 = Yade (eq. 3.11)
   gamma: 1.45              # interaction range coefficient [-] (Table 4.5)
-  damping: 0.4             # Cundall local damping [-] (thesis 4.4.2)
-  dt_safety: 0.8           # time step / P-wave time step [-] (Yade scripts)
-  strain_rate: 0.5         # axial strain rate [1/s] (0.05 mm/ms, thesis 4.4.2)
+  damping: 0.4             # Cundall local damping [-] (thesis 4.4.2); a model parameter: 0.2-0.6 moves the UCS -4.5 to +7.4 % (stability study)
+  dt_safety: 0.8           # time step / P-wave time step [-] (Yade scripts); stability study: UCS within the seed noise of dt 0.1, 1.5x below the first divergence (hexagonal at 1.2)
+  strain_rate: 0.5         # axial strain rate [1/s] (0.05 mm/ms, thesis 4.4.2); stability study: the fastest within 1 % of 0.05 /s (1 /s: +6.6 %)
   stop_fraction: 0.5       # stop once the stress is below this fraction of the peak [-]
   max_strain: 0.01         # stop at this strain [-]
   max_steps: 2000000       # stop after this many steps
   record_every: 100        # history sampling interval [steps]
-  verlet_margin: 0.1       # neighbour-list margin [smallest radius]
+  verlet_margin: 0.1       # neighbour-list margin [smallest radius]; results do not depend on it, cost within 3 % over 0.02-0.5
   yade_compat: false       # true: Yade's stress area and gauge length
   threads: 0               # ignored here: every job uses the rule's threads (snakemake --cores / profile)
 seeds: 3                   # default seeds (independent packings) per variant
 vtk_every: 0               # ParaView files every N steps of every run, in results/vtk/ (0: none)
+calibrate:                 # `snakemake -j2 calibrate` (not part of `all`): thesis sections 5.1 and 5.3, automated
+  packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibrated model (the calibration study's packings)
+  seeds: 3                 # packings averaged in every evaluation (the same ones every time)
+  params: {record_every: 20}   # on top of `params`: samples every 20 steps, 0.2 % of the peak strain
+  free:                    # parameters that move, with bounds [their unit]; c and t move by one factor
+    cohesion: [1.0e+6, 40.0e+6]          # bond cohesion c [Pa]
+    tensile_strength: [0.3e+6, 15.0e+6]  # bond tensile strength t [Pa]
+    young: [2.0e+9, 80.0e+9]             # particle Young's modulus E [Pa]
+  targets: {ucs: 13.7206e+6, strain_at_peak: 0.00197}   # Pando & Flores: 1990 psi [Pa] at strain 0.00197 [-]
+  tolerance: {ucs: 0.005, strain_at_peak: 0.025}        # relative; the search stops once all are met
+  max_evaluations: 10      # evaluations at most per case (each one run per seed)
+  alternatives:            # non-uniqueness: the same targets met from other starts
+    gamma~1.4: {gamma: 1.4}            # a shorter interaction range [-]
+    cohesion~6e+06: {cohesion: 6.0e+6}  # another c / t ratio (start c [Pa])
+  transfer:                # section 5.3, Fig. 5.8: a finer model calibrated to the calibrated 1.25 mm mean curve
+    radius: 1.0e-3         # radius of the finer model [m]
+    seeds: 2               # its packings (each run costs 2.5x a 1.25 mm run)
 packing_table:             # Tables 4.2 / 5.2, Fig. 4.1 / 5.19: packings generated and counted only
   methods: [random, hexagonal]                         # generators compared
   radii: [0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]   # radii [m] (Table 4.2)
@@ -60,3 +77,20 @@ studies:
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
     vary: {fuzz: [0.0, 0.2, 0.4, 0.6]}                      # fuzz [-]
     seeds: 3               # seeds per variant
+stability:                 # `snakemake -j2 stability` (also in `all`): speed against accuracy and stability map (issue 6)
+  enabled: true            # run the stability study
+  packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case
+  seed: 1                  # packing seed of every sweep and map run
+  knobs:                   # one sweep per knob, the other parameters at `params`; the default run is calibration/base/seed~1
+    dt_safety: [0.1, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2]          # time step / P-wave time step [-]; reference: the smallest
+    strain_rate: [0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0]  # axial strain rate [1/s]; reference: the slowest
+    damping: [0.0, 0.1, 0.2, 0.4, 0.6, 0.8]                 # Cundall damping [-]; reference: the slowest-rate run
+    verlet_margin: [0.02, 0.05, 0.1, 0.2, 0.5]              # neighbour-list margin [R_min]; reference: the slowest-rate run
+  size_study: size         # the radius sweep: that study's runs of `seed` (errors against its finest radius)
+  seed_study: calibration  # its seeds give the seed-to-seed band of the figures
+  tolerances_pct: [1.0, 2.0]  # UCS error limits [%]: the report names the cheapest setting under each
+  map:                     # stability map: short runs to max_strain
+    max_strain: 0.001      # run length [-] (about half the peak strain)
+    dt_safety: [0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0]     # time-step factors [-] (x axis of both maps)
+    gamma: [1.2, 1.3, 1.4, 1.45, 1.5]                       # interaction range [-]: bonds per sphere (map against gamma)
+    fuzz: [0.0, 0.2, 0.4, 0.6]                              # radius spread [-]: smaller spheres set dt (map against fuzz)

@@ -6,6 +6,18 @@ specimen:
 params:                    # thesis parameters (defaults of jcfpm simulate) except:
   max_strain: 0.006        # stop at this strain [-] if the stress has not dropped yet
 seeds: 1                   # seeds per variant
+calibrate:                 # `snakemake -j2 calibrate`: the automatic calibration on the small box
+  packing: {method: random, radius: 1.0e-3}   # the calibrated model
+  seeds: 2                 # packings averaged per evaluation
+  params: {record_every: 20}   # finer sampling of the peak
+  targets: {ucs: 5.0e+6, young_modulus: 4.0e+9}   # UCS [Pa], secant slope [Pa] (the box's peak strain is too rough a target)
+  tolerance: {ucs: 0.02, young_modulus: 0.02}      # relative
+  max_evaluations: 6       # evaluations at most per case
+  alternatives:            # the same targets from another start
+    cohesion~6e+06: {cohesion: 6.0e+6}   # start c [Pa]
+  transfer:                # the finer model calibrated to the main case's mean curve
+    radius: 0.8e-3         # [m]
+    seeds: 1               # packings
 packing_table:             # packings counted for Tables 4.2 / 5.2
   methods: [random, hexagonal]   # generators
   radii: [0.8e-3, 1.0e-3]        # radii [m]
@@ -29,3 +41,19 @@ studies:
   fuzz:                    # Fig. 5.24
     packing: {method: random, radius: 1.0e-3}   # base packing
     vary: {fuzz: [0.0, 0.3]}                    # fuzz [-]
+stability:                 # speed against accuracy and stability map (issue 6), small
+  packing: {method: random, radius: 1.0e-3}   # the calibration case of this profile
+  seed: 1                  # packing seed
+  knobs:                   # sweeps (the default run is calibration/base/seed~1)
+    dt_safety: [0.4, 0.8, 1.2]      # time-step factor [-]
+    strain_rate: [0.25, 0.5, 1.0]   # axial strain rate [1/s]
+    damping: [0.2, 0.4]             # Cundall damping [-]
+    verlet_margin: [0.05, 0.1]      # neighbour-list margin [R_min]
+  size_study: size         # radius sweep from the size study
+  seed_study: calibration  # seed band from the calibration study (2 seeds)
+  tolerances_pct: [1.0, 2.0]  # UCS error limits [%]
+  map:                     # 3 x 2 maps; dt_safety 1.4 diverges on this box
+    max_strain: 0.001      # run length [-]
+    dt_safety: [0.8, 1.2, 1.4]   # time-step factors [-]
+    gamma: [1.3, 1.45]           # interaction range [-]
+    fuzz: [0.0, 0.3]             # radius spread [-]

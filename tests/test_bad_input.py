@@ -149,6 +149,8 @@ def test_inspect_of_a_missing_file(tmp_path, capsys):
     ("vary: {gamma: [1.3, 1.45]}", "vary: {gamma: [0.8, 1.45]}", "gamma = 0.8"),
     ("seeds: 1 ", "seedz: 1 ", "seedz"),
     ("vary: {fuzz: [0.0, 0.3]}", "vary: {fuzz: [0.0, 1.3]}", "fuzz"),
+    ("size_study: size ", "size_study: sise ", "stability.size_study = 'sise': no enabled study"),
+    ("dt_safety: [0.4, 0.8, 1.2]", "dt_safety: [0.4, 0.8, 2.5]", "dt_safety"),
 ])
 def test_bad_config_stops_the_workflow_before_any_job(tmp_path, old, new, message):
     pytest.importorskip("snakemake")

@@ -41,6 +41,24 @@ def test_every_table_and_figure_exists_and_holds_numbers(quick):
     assert not list(res.rglob(".*.part-*"))
 
 
+def test_stability_outputs_exist_and_the_diverged_cell_is_recorded(quick):
+    res = quick / "results"
+    rows = list(csv.DictReader(open(res / "stability" / "summary.csv")))
+    knobs = {r["knob"] for r in rows}
+    assert {"dt_safety", "strain_rate", "damping", "verlet_margin", "radius", "map_gamma", "map_fuzz"} <= knobs
+    cell = [r for r in rows if r["knob"] == "map_gamma" and r["dt_safety"] == "1.4"]
+    assert len(cell) == 2 and all(r["status"].startswith("diverged at step ") for r in cell), cell
+    ok = [r for r in rows if r["knob"] == "map_gamma" and r["dt_safety"] == "0.8"]
+    assert ok and all(r["status"] == "max_strain" for r in ok)
+    dflt = [r for r in rows if r["knob"] == "dt_safety" and r["default"] == "True"]
+    assert dflt[0]["path"] == "results/runs/calibration/base/seed~1.h5" and _is_number(dflt[0]["ucs_err_pct"])
+    for name in ("stability_pareto", "stability_map_gamma", "stability_map_fuzz"):
+        png = res / "figures" / f"{name}.png"
+        assert png.stat().st_size > 5000 and png.with_suffix(".pdf").exists()
+    report = (res / "stability" / "report.md").read_text()
+    assert "Safe region" in report and "Quasi-static" in report and "1.4 (step" in report
+
+
 def test_summary_is_readable_with_the_documented_helper(quick):
     from jcfpm.results import load_curve, load_runs
 
@@ -92,3 +110,23 @@ def _job_counts(text):
             elif parts and parts[0] == "total":
                 break
     return counts
+
+
+def test_calibrate_target_writes_summary_table_and_figures(quick):
+    """`snakemake calibrate` on the quick profile: every case converges to its targets, and the
+    summary, config fragment, table and figures (calibration fit, non-uniqueness, Fig. 5.8) exist."""
+    import json
+
+    r = _snakemake(quick, "calibrate")
+    assert r.returncode == 0, r.stderr[-4000:]
+    res = quick / "results"
+    s = json.loads((res / "calibration" / "summary.json").read_text())
+    assert s["converged"] and abs(s["error_pct"]["ucs"]) <= 2.0 and s["runs"] >= 2
+    assert set(s["cases"]) == {"experiment", "cohesion~6e+06", "radius~0.0008"}
+    assert s["cases"]["cohesion~6e+06"]["parameters"]["cohesion"] != s["parameters"]["cohesion"]
+    rows = list(csv.DictReader(open(res / "tables" / "calibration.csv")))
+    assert [r["case"] for r in rows] == ["experiment", "cohesion~6e+06", "radius~0.0008"]
+    assert all(r["converged"] == "True" for r in rows)
+    assert "params:" in (res / "calibration" / "calibrated.yaml").read_text()
+    for f in ("calibration_fit", "calibration_nonunique", "fig_5_8"):
+        assert (res / "figures" / f"{f}.png").stat().st_size > 5000

@@ -1,13 +1,18 @@
 # Validation and the helpers that map the config to files. All logic lives in jcfpm.study.
 from snakemake.utils import validate
 
+import re
+
+from jcfpm.calibrate import MAIN_CASE, workflow_cases
 from jcfpm.study import expand_studies, packing_path, packing_requests, specimen_arguments
 from jcfpm.report import STUDY_FIGURES
+from jcfpm.stability import expand_stability, output_files, report_settings, stability_index
 
 
 validate(config, "../schemas/config.schema.yaml")
 RUNS = expand_studies(config)  # raises with the bad key named before any job starts
-OWNED = {r["path"]: r for r in RUNS if r["owner"]}
+STABILITY = expand_stability(config, RUNS)  # the stability sweeps and maps; kept out of the thesis aggregation
+OWNED = {r["path"]: r for r in RUNS + STABILITY if r["owner"]}
 PACKINGS = packing_requests(config, RUNS)
 
 
@@ -96,6 +101,103 @@ def crack_figure_files():
     return [f"results/figures/cracks_calibration_{n}.{ext}" for n in CRACK_FIGURES for ext in ("png", "pdf")]
 
 
+def stability_runs():
+    """What the stability report reads (its sweeps and maps, the size and seed studies' runs)."""
+    return stability_index(config, RUNS, STABILITY)
+
+
+def stability_run_files():
+    return sorted({r["path"] for r in stability_runs()})
+
+
+def stability_settings():
+    return report_settings(config)
+
+
+def stability_figure_files():
+    return output_files(config).get("figures", [])
+
+
+def stability_files():
+    """Every output of the stability report (none when the section is absent or disabled)."""
+    out = output_files(config)
+    return [out["summary"], out["report"]] + out["figures"] if out else []
+
+
+# ----------------------------------------------------------------------------- calibration (calibrate.smk)
+CAL_CASES = workflow_cases(config)
+
+
+wildcard_constraints:
+    case="|".join(map(re.escape, CAL_CASES)) or "none",
+
+
+def calibration_packings(wildcards):
+    return [packing_path(*p) for p in CAL_CASES[wildcards.case]["packings"]]
+
+
+def calibration_start(wildcards):
+    """The summary and mean curve of the case this one starts from (the finer model: the main case)."""
+    dep = CAL_CASES[wildcards.case]["depends"]
+    return {"start": f"results/calibration/{dep}/summary.json", "curve": f"results/calibration/{dep}/curves.csv"} if dep else {}
+
+
+def calibration_curve(wildcards):
+    curve = CAL_CASES[wildcards.case]["curve"]
+    return [curve] if curve else []
+
+
+def calibration_spec(wildcards):
+    return CAL_CASES[wildcards.case]
+
+
+def calibration_case_files():
+    return [f"results/calibration/{c}/summary.json" for c in CAL_CASES]
+
+
+def calibration_report_files():
+    figs = ["calibration_fit", "calibration_nonunique"] + (["fig_5_8"] if any(
+        s["depends"] for s in CAL_CASES.values()) else [])
+    return (["results/calibration/summary.json", "results/calibration/calibrated.yaml",
+             "results/tables/calibration.csv", "results/tables/calibration.md"]
+            + [f"results/figures/{f}.{ext}" for f in figs for ext in ("png", "pdf")])
+
+
+# ----------------------------------------------------------------------------- failure cases (failure_cases.smk)
+FAILURE_CASES = {"two_slope": "calibration", "packing": "packing", "fuzz": "fuzz"}  # case: study it reads
+FAILURE_FIGURES = {"two_slope": "failure_two_slope", "packing": "failure_hexagonal_peak", "fuzz": "failure_fuzz"}
+
+
+def _study_files(study):
+    """Every run file of one study (a shared run appears once, under the file that holds it)."""
+    return sorted({r["path"] for r in RUNS if r["study"] == study})
+
+
+def failure_two_slope_runs():
+    return _study_files(FAILURE_CASES["two_slope"])
+
+
+def failure_packing_runs():
+    return _study_files(FAILURE_CASES["packing"])
+
+
+def failure_fuzz_runs():
+    return _study_files(FAILURE_CASES["fuzz"])
+
+
+def failure_case_figures():
+    """The figures of the cases the config has runs for (PNG and PDF)."""
+    return [f"results/figures/{FAILURE_FIGURES[case]}.{ext}" for case, study in FAILURE_CASES.items()
+            if _study_files(study) for ext in ("png", "pdf")]
+
+
+def failure_case_files():
+    """The failure-case report and figures (part of the stability target)."""
+    figs = failure_case_figures()
+    return ["results/stability/failure_cases.md"] + figs if figs else []
+
+
 def all_outputs():
     cracks = crack_figure_files() if any(r["study"] == "calibration" for r in RUNS) else []
-    return ["results/summary.h5", "results/report.md"] + table_files() + figure_files() + slice_files() + cracks
+    return (["results/summary.h5", "results/report.md"] + table_files() + figure_files() + slice_files() + cracks
+            + stability_files())

@@ -64,6 +64,53 @@ properties:
     maximum: 100000000
     default: 0
     description: "ParaView files every N steps for every run, in results/vtk/{study}/{variant}/seed~S/ (0: none)"
+  calibrate:
+    type: object
+    additionalProperties: false
+    description: "automatic calibration (`snakemake -j2 calibrate`, jcfpm.calibrate): the main case to the targets, alternatives from other starts, and a finer model to the main case's curve"
+    properties:
+      packing: {$ref: "#/definitions/packing"}
+      seeds: {type: integer, minimum: 1, maximum: 20, default: 3, description: packings (seeds) averaged in every evaluation}
+      params: {type: object, default: {}, description: "parameter overrides for the calibration runs (names as in params)"}
+      free:
+        type: object
+        default: {cohesion: [1.0e+6, 40.0e+6], tensile_strength: [0.3e+6, 15.0e+6], young: [2.0e+9, 80.0e+9]}
+        description: "parameters that move -> [lower, upper] bound in their unit (cohesion, tensile_strength, young, gamma)"
+        additionalProperties: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+      targets:
+        type: object
+        additionalProperties: false
+        default: {ucs: 13.7206e+6, strain_at_peak: 0.00197}
+        description: macroscopic targets of the main case
+        properties:
+          ucs: {type: number, exclusiveMinimum: 0, description: "UCS [Pa]"}
+          strain_at_peak: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: "strain at the peak [-]"}
+          young_modulus: {type: number, exclusiveMinimum: 0, description: "secant modulus 10-50 % of the peak [Pa]"}
+          curve: {type: string, description: "CSV of an experimental curve: strain [-], stress [Pa] (sets ucs and strain_at_peak)"}
+      tolerance:
+        type: object
+        additionalProperties: false
+        default: {ucs: 0.005, strain_at_peak: 0.025}
+        description: relative tolerance per target; the search stops once every target is met
+        properties:
+          ucs: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          strain_at_peak: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          young_modulus: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      max_evaluations: {type: integer, minimum: 1, maximum: 200, default: 10, description: evaluations at most per case}
+      alternatives:
+        type: object
+        default: {}
+        description: "name -> start-parameter overrides: the same targets from another start (non-uniqueness)"
+        additionalProperties: {type: object}
+      transfer:
+        type: object
+        additionalProperties: false
+        description: "a finer model calibrated to the main case's mean curve (thesis Fig. 5.8); omit to skip"
+        properties:
+          radius: {$ref: "#/definitions/radius"}
+          seeds: {type: integer, minimum: 1, maximum: 20, default: 2, description: packings of the finer model}
+        required: [radius]
+    required: [packing]
   packing_table:
     type: object
     additionalProperties: false
@@ -73,6 +120,43 @@ properties:
       radii: {type: array, items: {$ref: "#/definitions/radius"}, default: [], description: "radii [m]"}
       slices: {type: boolean, default: true, description: "draw a mid-plane slice of every packing (Fig. 5.11-5.18, 5.21-5.23)"}
     default: {}
+  stability:
+    type: object
+    additionalProperties: false
+    description: "speed against accuracy and stability map (issue 6, jcfpm.stability, `snakemake -j2 stability`): one sweep per knob on one packing, errors against converged references, short runs for the map; results/stability/, results/figures/stability_*; without this section: none"
+    default: {enabled: false}
+    properties:
+      enabled: {type: boolean, default: true, description: run the stability study (part of `all` when enabled)}
+      packing: {$ref: "#/definitions/packing", default: {}}
+      seed: {type: integer, minimum: 1, maximum: 100, default: 1, description: packing seed of every sweep and map run}
+      knobs:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "knob -> values, one sweep each, the other parameters at `params` (empty: not swept); ranges as in params"
+        properties:
+          dt_safety: {type: array, items: {$ref: "params.schema.yaml#/properties/dt_safety"}, default: [], description: "time-step factors [-]; reference: the smallest that does not diverge"}
+          strain_rate: {type: array, items: {$ref: "params.schema.yaml#/properties/strain_rate"}, default: [], description: "axial strain rates [1/s]; reference: the slowest"}
+          damping: {type: array, items: {$ref: "params.schema.yaml#/properties/damping"}, default: [], description: "Cundall damping [-]; reference: the slowest-rate run"}
+          verlet_margin: {type: array, items: {$ref: "params.schema.yaml#/properties/verlet_margin"}, default: [], description: "neighbour-list margins [R_min]; reference: the slowest-rate run"}
+      size_study: {type: ["string", "null"], default: null, description: "study whose runs of `seed` are the radius sweep (it must vary radius alone; errors against its finest radius); null: none"}
+      seed_study: {type: ["string", "null"], default: null, description: "study whose seeds give the seed-to-seed band (it must vary nothing); null: none"}
+      tolerances_pct:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, maximum: 100}
+        minItems: 1
+        default: [1.0, 2.0]
+        description: "UCS error limits [%]: the report names the cheapest setting under each"
+      map:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "stability map: dt_safety against gamma and against fuzz, short runs (a map needs dt_safety and its axis)"
+        properties:
+          max_strain: {$ref: "params.schema.yaml#/properties/max_strain", default: 0.001, description: "length of the map runs [-]"}
+          dt_safety: {type: array, items: {$ref: "params.schema.yaml#/properties/dt_safety"}, default: [], description: "time-step factors [-] (x axis)"}
+          gamma: {type: array, items: {$ref: "params.schema.yaml#/properties/gamma"}, default: [], description: "interaction range [-] (y axis of the gamma map; empty: no map)"}
+          fuzz: {type: array, items: {$ref: "#/definitions/packing/properties/fuzz"}, default: [], description: "radius spread [-] (y axis of the fuzz map; empty: no map)"}
   studies:
     type: object
     description: the studies, by name (calibration, size, gamma, cohesion, packing, fuzz, or your own)

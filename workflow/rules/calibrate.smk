@@ -1,0 +1,45 @@
+# Automatic calibration (jcfpm.calibrate, thesis sections 5.1 and 5.3): `snakemake -j2 calibrate`.
+# One job per case (main case to the experiment, alternatives from other starts, the finer model to the
+# main case's curve); each job is self-contained: its packings in, its folder out. A killed job leaves
+# results/calibration/{case}/evaluations.jsonl, which the re-run replays instead of recomputing.
+rule calibrate_case:
+    input:
+        unpack(calibration_start),
+        packings=calibration_packings,
+        experiment=calibration_curve,
+    output:
+        summary="results/calibration/{case}/summary.json",
+        curve="results/calibration/{case}/curves.csv",
+        params="results/calibration/{case}/params.yaml",
+        figure="results/calibration/{case}/calibration.png",
+    conda:
+        "../envs/jcfpm.yaml"
+    log:
+        "logs/calibrate_case/{case}.log",
+    benchmark:
+        "benchmarks/calibrate_case/{case}.tsv"
+    params:
+        spec=calibration_spec,
+    threads: 1
+    script:
+        "../scripts/calibrate.py"
+
+
+rule calibration_report:
+    input:
+        cases=calibration_case_files(),
+    output:
+        calibration_report_files(),
+    conda:
+        "../envs/jcfpm.yaml"
+    log:
+        "logs/calibration_report/report.log",
+    params:
+        main=MAIN_CASE,
+    script:
+        "../scripts/calibration_report.py"
+
+
+rule calibrate:
+    input:
+        calibration_report_files(),
