@@ -19,8 +19,10 @@ search over few, cheap runs:
 3. **secant steps**: ``scipy.optimize.root`` (Broyden's method) continues from the scaling
    step, starting from the scaling laws' Jacobian and correcting it with every measured
    step (``secant_steps`` at most).
-4. **search**: if the targets are still not met (or cannot be solved for, e.g. more targets
-   than factors, or gamma free), a bounded Nelder-Mead simplex (scipy.optimize.minimize)
+   A free gamma enters the same way, with the sensitivities measured by the gamma study
+   (``d ln UCS / d gamma = 3.0``, strain at peak 0.83, slope 3.0).
+4. **search**: if the targets are still not met (or cannot be solved for: more targets than
+   free factors, or fewer), a bounded Nelder-Mead simplex (scipy.optimize.minimize)
    over the log factors (and gamma), minimising the sum of squared relative errors over
    their tolerances.
 
@@ -299,16 +301,19 @@ class Calibration:
             best = self._search(self.params_of(self.x_of({**self.base, **best["parameters"]})), best)
         return self._result(best)
 
-    #: d log(measured) / d log(factor) of the scaling laws: UCS ~ s, strain at peak ~ s / e, slope ~ e
-    PHYSICS = {"ucs": {"strength": 1.0, "cohesion": 1.0, "tensile_strength": 1.0},
-               "strain_at_peak": {"strength": 1.0, "cohesion": 1.0, "tensile_strength": 1.0, "young": -1.0},
-               "young_modulus": {"young": 1.0}}
+    #: d log(measured) / d log(factor) of the scaling laws: UCS ~ s, strain at peak ~ s / e, slope ~ e;
+    #: for gamma d log(measured) / d gamma, measured by the gamma study (Fig. 5.9, 1.25 mm, gamma 1.2-1.5:
+    #: UCS 5.39 -> 13.31 MPa, strain at peak 0.00152 -> 0.00195, slope 4.9 -> 12.0 GPa)
+    PHYSICS = {"ucs": {"strength": 1.0, "cohesion": 1.0, "tensile_strength": 1.0, "gamma": 3.0},
+               "strain_at_peak": {"strength": 1.0, "cohesion": 1.0, "tensile_strength": 1.0, "young": -1.0,
+                                  "gamma": 0.83},
+               "young_modulus": {"young": 1.0, "gamma": 3.0}}
 
     def _square(self):
-        """The scaling laws can be solved: one target per variable, an invertible Jacobian, no gamma."""
+        """The scaling laws can be solved: one target per variable and an invertible Jacobian."""
         keys = [k for k in TARGET_KEYS if k in self.targets]
         names = [g for g, _ in self.groups]
-        if "gamma" in names or len(keys) != len(names):
+        if len(keys) != len(names):
             return False
         self._jac = np.array([[self.PHYSICS[k].get(g, 0.0) for g in names] for k in keys])
         return abs(np.linalg.det(self._jac)) > 1e-9
@@ -345,8 +350,8 @@ class Calibration:
         return state["best"]
 
     def _lookup_or_run(self, p, phase):
-        for ev in self.evaluations:  # a search revisits points: no second run
-            if ev["parameters"] == {k: p[k] for k in self.free}:
+        for ev in self.evaluations:  # a search revisits points (to round-off): no second run
+            if all(math.isclose(ev["parameters"][k], p[k], rel_tol=1e-9) for k in self.free):
                 return ev
         return self.evaluate(p, phase)
 

@@ -74,6 +74,21 @@ def test_scaling_step_alone_meets_a_slope_target(packings):
     assert res["parameters"]["young"] == pytest.approx(1.5 * base["young"], rel=0.01)
 
 
+def test_free_gamma_is_solved_with_the_gamma_study_sensitivity(packings):
+    """gamma free, UCS target from gamma 1.35: the secant steps (started from d ln UCS / d gamma = 3,
+    the gamma study's slope) meet it; on 150 spheres bonds appear in steps as gamma grows, so the
+    recovered gamma is only checked to 0.05."""
+    packs = _loaded(packings)
+    base = validate_params(BASE)
+    target = _mean_response(packs, dict(base, gamma=1.35))["ucs"]
+    res = Calibration(packs, base, {"gamma": (1.2, 1.6)}, {"ucs": target}, tolerance={"ucs": 0.01},
+                      max_evaluations=8, log=lambda m: None).run()
+    assert res["converged"] and res["evaluations"] <= 6, res["history"]
+    assert abs(res["ucs_mean"] / target - 1) <= 0.01
+    assert res["parameters"]["gamma"] == pytest.approx(1.35, abs=0.05)
+    assert [h["phase"] for h in res["history"]][:2] == ["baseline", "scaling"]
+
+
 def test_outputs_and_replay_of_a_killed_calibration(packings, tmp_path):
     out = tmp_path / "cal"
     args = dict(params=BASE, free=FREE, targets={"ucs": 5.0e6, "young_modulus": 4.0e9},
