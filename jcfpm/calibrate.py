@@ -260,6 +260,9 @@ class Calibration:
             for i, (pos, rad, attrs) in enumerate(self.packings):
                 res = run_uniaxial(pos, rad, params, attrs)
                 a, h = res["attrs"], res["history"]
+                self.log(f"  evaluation {len(self.evaluations) + 1}, seed {i + 1}/{len(self.packings)}: "
+                         f"{a['status']}, UCS {a['ucs'] / 1e6:.3f} MPa at strain {a['strain_at_peak']:.5f} "
+                         f"({a['wall_time_s']:.0f} s)")
                 rows.append(dict(seed=i + 1, status=a["status"], ucs=a["ucs"], strain_at_peak=a["strain_at_peak"],
                                  young_modulus=a["young_modulus"], wall_time_s=a["wall_time_s"], steps=int(a["steps"]),
                                  strain=h["strain"].tolist(), stress=h["stress"].tolist()))

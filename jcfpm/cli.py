@@ -1,7 +1,8 @@
 """Command line: ``jcfpm pack``, ``jcfpm simulate``, ``jcfpm inspect``, ``jcfpm calibrate``.
 
 Exit codes: 0 success, 2 bad input (nothing written), 3 the run failed or diverged
-(a run file with its status is written so that nothing computed is lost).
+(a run file with its status is written so that nothing computed is lost), or the calibration
+did not meet its targets within ``--max-evaluations`` (its best evaluation is written).
 """
 from __future__ import annotations
 
