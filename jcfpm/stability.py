@@ -64,7 +64,8 @@ MAP_AXES = ("gamma", "fuzz")
 REFERENCE_SMALLEST = ("dt_safety", "strain_rate", "radius")
 #: statuses of a run that finished normally (see jcfpm.loading)
 OK = ("ok", "max_strain", "max_steps")
-SECTION_KEYS = ("enabled", "packing", "seed", "knobs", "size_study", "seed_study", "tolerances_pct", "map")
+SECTION_KEYS = ("enabled", "packing", "seed", "knobs", "size_study", "seed_study", "tolerances_pct", "map",
+                "seed_check")
 MAP_KEYS = ("max_strain", "dt_safety") + MAP_AXES
 DEFAULT_MAP_STRAIN = 0.001
 DEFAULT_TOLERANCES = (1.0, 2.0)
@@ -149,19 +150,19 @@ def expand_stability(config, runs):
     owners = {run_identity(r["packing"], r["seed"], r["params"]): r["path"] for r in runs if r["owner"]}
     out = []
 
-    def add(study, values, where, packing, overrides):
+    def add(study, values, where, packing, overrides, run_seed=seed):
         try:
             params = validate_params({**base, **overrides})
         except InputError as e:
             raise InputError(f"{where}: {e}") from None
         params.pop("threads")  # set by the rule
-        ident = run_identity(packing, seed, params)
+        ident = run_identity(packing, run_seed, params)
         variant = "/".join(f"{k}~{fmt(v)}" for k, v in values.items())
-        path = f"results/runs/{study}/{variant}/seed~{seed}.h5"
+        path = f"results/runs/{study}/{variant}/seed~{run_seed}.h5"
         owner = ident not in owners
         if owner:
             owners[ident] = path
-        out.append(dict(study=study, variant=variant, seed=seed, values=dict(values), packing=dict(packing),
+        out.append(dict(study=study, variant=variant, seed=run_seed, values=dict(values), packing=dict(packing),
                         params=params, owner=owner, path=owners[ident]))
 
     knobs = s.get("knobs") or {}
@@ -172,6 +173,10 @@ def expand_stability(config, runs):
     for k in KNOBS:
         for v in _list(f"stability.knobs.{k}", knobs.get(k)):
             add(f"stability_{k}", {k: _number(f"stability.knobs.{k}", v)}, f"stability.knobs.{k} ({v!r})", pk, {k: v})
+    for k, values, extra_seeds in seed_check(s, base):
+        for v in values:
+            for sd in extra_seeds:
+                add(f"stability_{k}", {k: v}, f"stability.seed_check.{k} ({v!r})", pk, {k: v}, run_seed=sd)
     m = s.get("map") or {}
     for k in m:
         if k not in MAP_KEYS:
@@ -194,6 +199,42 @@ def expand_stability(config, runs):
                 add(f"stability_map_{axis}", {"dt_safety": dt, axis: y}, where, packing, overrides)
     _size_runs(s, runs, seed)
     _seed_runs(s, runs)
+    return out
+
+
+def seed_check(s, base=None):
+    """``[(knob, values, seeds), ...]`` of ``stability.seed_check``: the same knob values re-run on
+    more packings, the knob's default and its sweep's reference included, so that the default's
+    error can be told from one packing's noise on seed means.  Raises InputError naming the key."""
+    sc = s.get("seed_check") or {}
+    if not sc:
+        return []
+    for k in sc:
+        if k != "seeds" and k not in KNOBS:
+            raise InputError(f"stability.seed_check.{k}: unknown key; allowed: seeds, {', '.join(KNOBS)}")
+    seeds = sc.get("seeds")
+    if (not isinstance(seeds, list) or not seeds or
+            any(isinstance(x, bool) or not isinstance(x, int) or not 1 <= x <= 100 for x in seeds)):
+        raise InputError(f"stability.seed_check.seeds = {seeds!r}: a non-empty list of seeds from 1 to 100")
+    if _seed(s) in seeds:
+        raise InputError(f"stability.seed_check.seeds: seed {_seed(s)} is the sweeps' own seed (stability.seed); "
+                         "list the other seeds")
+    dflt = validate_params(dict(base or {}))
+    out = []
+    for k in KNOBS:
+        if k not in sc:
+            continue
+        vals = [_number(f"stability.seed_check.{k}", v) for v in _list(f"stability.seed_check.{k}", sc[k])]
+        sweep = [float(v) for v in (s.get("knobs") or {}).get(k) or []]
+        for v in vals:
+            if not any(math.isclose(v, w, rel_tol=1e-9) for w in sweep):
+                raise InputError(f"stability.seed_check.{k} = {v:g}: not among stability.knobs.{k} "
+                                 f"({', '.join(f'{w:g}' for w in sweep) or 'none'})")
+        ref = min(sweep) if k in REFERENCE_SMALLEST else None
+        for extra in (ref, dflt[k]):
+            if extra is not None and not any(math.isclose(extra, w, rel_tol=1e-9) for w in vals):
+                vals.append(float(extra))
+        out.append((k, sorted(vals), [int(x) for x in seeds]))
     return out
 
 
@@ -244,8 +285,8 @@ def stability_index(config, runs, stability_runs):
             axis = r["study"][len("stability_map_"):]
             kind, knob, value = "map", f"map_{axis}", r["values"][axis]
         else:
-            kind, knob = "knob", r["study"][len("stability_"):]
-            value = r["values"][knob]
+            knob = r["study"][len("stability_"):]
+            kind, value = ("knob" if r["seed"] == _seed(s) else "seed_check"), r["values"][knob]
         rows.append(dict(kind=kind, knob=knob, value=float(value), study=r["study"], variant=r["variant"],
                          seed=r["seed"], path=r["path"]))
     for r in _size_runs(s, runs, _seed(s)):
@@ -540,7 +581,8 @@ def write_report(df, settings, spread, path, figures=()):
                  ("none" if c is None else f"{_v(c)} ({c.wall_time_s:.3g} s, UCS {_pct(c.ucs_err_pct)}, "
                                            f"against {c.reference})"))
     L.append("")
-    L += _default_text(knobs, dflt) + _rate_text(knobs, dflt, tols[0]) + _quasi_static_text(knobs)
+    L += _default_text(knobs, dflt) + _seed_check_text(df, dflt) + _rate_text(knobs, dflt, tols[0])
+    L += _quasi_static_text(knobs)
     L += _map_text(df, settings) + _run_table(knobs)
     if figures:
         L += ["## Figures", ""] + [f"![{f.stem}](../figures/{f.name})" for f in figures] + [""]
@@ -571,6 +613,62 @@ def _default_text(knobs, dflt):
         L.append(f"- if the rate and time-step errors add, the default's UCS is within {tot:.2f} % of the "
                  "converged answer (slowest rate and smallest dt together, not run: it would cost the product of "
                  "both refinements)")
+    return L + [""]
+
+
+def seed_check_table(df, defaults):
+    """Seed means of the re-run sweep values: one row per knob and value with the UCS of each seed
+    [Pa], their mean, the error of the mean against the reference's mean [%] and the errors of each
+    seed against the reference on the same packing [%] (paired, so the packing's own noise shows)."""
+    sc = df[df.kind == "seed_check"]
+    rows = []
+    for knob in dict.fromkeys(sc.knob):
+        d = df[(df.knob == knob) & df.kind.isin(["knob", "seed_check"])]
+        seeds = sorted(d[d.kind == "seed_check"].seed.unique().tolist() + d[d.kind == "knob"].seed.unique().tolist())
+        vals = sorted(sc[sc.knob == knob].value.unique())
+        if knob in REFERENCE_SMALLEST:
+            ref = d[_same(d.value, min(vals))]
+        else:  # damping and margin: the slowest-rate runs of the same seeds, when re-run
+            r = df[(df.knob == "strain_rate") & df.kind.isin(["knob", "seed_check"])]
+            ref = r[_same(r.value, r.value.min())] if len(r) else r
+        ref_ucs = {int(x.seed): x.ucs for _, x in ref.iterrows() if x.status in OK}
+        ref_eps = {int(x.seed): x.strain_at_peak for _, x in ref.iterrows() if x.status in OK}
+        for v in vals:
+            e = d[_same(d.value, v)]
+            ucs = {int(x.seed): x.ucs for _, x in e.iterrows() if x.status in OK}
+            eps = {int(x.seed): x.strain_at_peak for _, x in e.iterrows() if x.status in OK}
+            both = [sd for sd in seeds if sd in ucs and sd in ref_ucs]
+            m = float(np.mean([ucs[sd] for sd in both])) if both else np.nan
+            mr = float(np.mean([ref_ucs[sd] for sd in both])) if both else np.nan
+            me = float(np.mean([eps[sd] for sd in both])) if both else np.nan
+            mre = float(np.mean([ref_eps[sd] for sd in both])) if both else np.nan
+            rows.append(dict(knob=knob, value=v, default=bool(_same(v, defaults.get(knob, np.nan))),
+                             is_reference=bool(len(ref) and _same(v, ref.value.iloc[0]) and ref.knob.iloc[0] == knob),
+                             seeds=both, n_failed=len(seeds) - len(ucs), ucs=[ucs[sd] for sd in both], ucs_mean=m,
+                             ucs_mean_err_pct=100.0 * (m - mr) / mr,
+                             ucs_seed_err_pct=[100.0 * (ucs[sd] - ref_ucs[sd]) / ref_ucs[sd] for sd in both],
+                             strain_mean_err_pct=100.0 * (me - mre) / mre,
+                             wall_time_s=float(e.wall_time_s.mean())))
+    return pd.DataFrame(rows)
+
+
+def _seed_check_text(df, defaults):
+    t = seed_check_table(df, defaults)
+    if t.empty:
+        return []
+    L = ["## Seed check: the same settings on more packings", "",
+         "Each value re-run on the packings of other seeds, and compared with the reference on the same "
+         "packing: the error of the seed mean is the systematic part, the spread of the per-seed errors is "
+         "one packing's noise.", "",
+         "| knob | value | seeds | UCS per seed [MPa] | mean UCS [MPa] | error of the mean | per-seed errors | "
+         "strain at peak, error of the mean | mean wall time [s] |", "|---|---|---|---|---|---|---|---|---|"]
+    for _, r in t.iterrows():
+        tag = " (reference)" if r.is_reference else (" (default)" if r.default else "")
+        L.append(f"| {r.knob} | {_val(r.knob, r.value)}{tag} | {', '.join(str(x) for x in r.seeds)} | "
+                 f"{', '.join(f'{u / 1e6:.3f}' for u in r.ucs)} | {r.ucs_mean / 1e6:.3f} | "
+                 + ("reference" if r.is_reference else _pct(r.ucs_mean_err_pct)) + " | "
+                 + ("" if r.is_reference else ", ".join(_pct(x) for x in r.ucs_seed_err_pct)) + " | "
+                 + ("" if r.is_reference else _pct(r.strain_mean_err_pct)) + f" | {r.wall_time_s:.3g} |")
     return L + [""]
 
 

@@ -29,7 +29,7 @@ def test_full_config_expands_with_the_default_run_shared_and_the_thesis_runs_unc
     cfg = yaml.safe_load(open(ROOT / "config" / "config.yaml"))
     runs, stab = _expand(cfg)
     assert not any(r["study"].startswith("stability") for r in runs)  # kept out of the thesis aggregation
-    by = {(r["study"], r["variant"]): r for r in stab}
+    by = {(r["study"], r["variant"]): r for r in stab if r["seed"] == 1}
     cal = "results/runs/calibration/base/seed~1.h5"
     for key in (("stability_dt_safety", "dt_safety~0.8"), ("stability_strain_rate", "strain_rate~0.5"),
                 ("stability_damping", "damping~0.4"), ("stability_verlet_margin", "verlet_margin~0.1")):
@@ -43,6 +43,13 @@ def test_full_config_expands_with_the_default_run_shared_and_the_thesis_runs_unc
     assert f["packing"]["fuzz"] == 0.4 and f["params"]["gamma"] == 1.45
     # fuzz 0 is the gamma map's gamma = 1.45 row: computed once
     assert by[("stability_map_fuzz", "dt_safety~0.8/fuzz~0")]["path"] == by[("stability_map_gamma", "dt_safety~0.8/gamma~1.45")]["path"]
+    # seed check: dt 1.0, 1.2 with the reference 0.1 and the default 0.8, rates 0.1, 0.2, 1.0 with 0.05 and 0.5,
+    # on seeds 2-3 (the default's are the calibration study's runs)
+    sc = [r for r in stab if r["seed"] != 1]
+    assert len(sc) == 2 * (4 + 5) and sum(r["owner"] for r in sc) == 2 * (3 + 4)
+    assert {r["path"] for r in sc if not r["owner"]} == {"results/runs/calibration/base/seed~2.h5",
+                                                        "results/runs/calibration/base/seed~3.h5"}
+    stab = [r for r in stab if r["seed"] == 1]
     assert len(stab) == 26 + 40 + 32 and sum(r["owner"] for r in stab) == 22 + 40 + 24
     index = stability_index(cfg, runs, stab)
     radius = [r for r in index if r["knob"] == "radius"]
@@ -78,6 +85,12 @@ BAD = [
     ({"seed": 0}, r"stability.seed = 0: must be an integer from 1 to 100"),
     ({"packing": {"radius": 0.5}}, r"stability.packing: radius = 0.5"),
     ({"bogus": 1}, r"stability.bogus: unknown key"),
+    ({"knobs": {"dt_safety": [0.4]}, "seed_check": {"seeds": [2], "dt_safety": [0.6]}},
+     r"stability.seed_check.dt_safety = 0.6: not among stability.knobs.dt_safety \(0.4\)"),
+    ({"knobs": {"dt_safety": [0.4]}, "seed_check": {"seeds": [1], "dt_safety": [0.4]}},
+     r"stability.seed_check.seeds: seed 1 is the sweeps' own seed"),
+    ({"knobs": {"dt_safety": [0.4]}, "seed_check": {"dt_safety": [0.4]}}, r"stability.seed_check.seeds = None"),
+    ({"seed_check": {"seeds": [2], "gamma": [1.4]}}, r"stability.seed_check.gamma: unknown key"),
 ]
 
 
@@ -96,6 +109,27 @@ def test_study_names_beginning_with_stability_are_reserved():
 
 
 # ----------------------------------------------------------------------------- pure helpers
+def test_seed_check_table_pairs_each_seed_with_its_reference():
+    from jcfpm.stability import seed_check_table
+
+    rows = []
+    for seed, ref, dflt in ((1, 10.0, 9.8), (2, 11.0, 11.22), (3, 12.0, 12.0)):
+        kind = "knob" if seed == 1 else "seed_check"
+        rows += [dict(kind=kind, knob="dt_safety", value=0.1, seed=seed, status="ok", ucs=ref, strain_at_peak=1e-3,
+                      wall_time_s=8.0),
+                 dict(kind=kind, knob="dt_safety", value=0.8, seed=seed, status="ok", ucs=dflt,
+                      strain_at_peak=1.1e-3, wall_time_s=1.0)]
+    rows.append(dict(kind="seed", knob="seed", value=1.0, seed=1, status="ok", ucs=9.8, strain_at_peak=1e-3,
+                     wall_time_s=1.0))
+    t = seed_check_table(pd.DataFrame(rows), {"dt_safety": 0.8})
+    ref, d = t[t.value == 0.1].iloc[0], t[t.value == 0.8].iloc[0]
+    assert ref.is_reference and not ref.default and d.default and d.seeds == [1, 2, 3]
+    assert d.ucs_seed_err_pct == pytest.approx([-2.0, 2.0, 0.0])  # paired with the same seed's reference
+    assert d.ucs_mean_err_pct == pytest.approx(100 * (33.02 / 33.0 - 1))
+    assert d.strain_mean_err_pct == pytest.approx(10.0) and d.wall_time_s == 1.0
+
+
+
 def test_pareto_front_on_known_points():
     cost = [1, 2, 3, 4, 2, np.nan, 5]
     err = [10, 5, 5, 1, -6, 0.1, 1]  # |error| counts; NaN cost never on the front; (5, 1) beaten by (4, 1)

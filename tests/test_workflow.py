@@ -57,6 +57,8 @@ def test_stability_outputs_exist_and_the_diverged_cell_is_recorded(quick):
         assert png.stat().st_size > 5000 and png.with_suffix(".pdf").exists()
     report = (res / "stability" / "report.md").read_text()
     assert "Safe region" in report and "Quasi-static" in report and "1.4 (step" in report
+    assert "Seed check" in report  # dt_safety 1.2 and its reference re-run on seed 2
+    assert any(r["kind"] == "seed_check" and r["seed"] == "2" and r["value"] == "1.2" for r in rows)
 
 
 def test_summary_is_readable_with_the_documented_helper(quick):

@@ -157,6 +157,17 @@ properties:
           dt_safety: {type: array, items: {$ref: "params.schema.yaml#/properties/dt_safety"}, default: [], description: "time-step factors [-] (x axis)"}
           gamma: {type: array, items: {$ref: "params.schema.yaml#/properties/gamma"}, default: [], description: "interaction range [-] (y axis of the gamma map; empty: no map)"}
           fuzz: {type: array, items: {$ref: "#/definitions/packing/properties/fuzz"}, default: [], description: "radius spread [-] (y axis of the fuzz map; empty: no map)"}
+      seed_check:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "some sweep values re-run on more packings (the knob's default and reference added), to tell the default's error from one packing's noise on seed means; empty: none"
+        properties:
+          seeds: {type: array, items: {type: integer, minimum: 1, maximum: 100}, minItems: 1, description: "extra packing seeds (not stability.seed)"}
+          dt_safety: {type: array, items: {$ref: "params.schema.yaml#/properties/dt_safety"}, description: "values of stability.knobs.dt_safety to re-run"}
+          strain_rate: {type: array, items: {$ref: "params.schema.yaml#/properties/strain_rate"}, description: "values of stability.knobs.strain_rate to re-run"}
+          damping: {type: array, items: {$ref: "params.schema.yaml#/properties/damping"}, description: "values of stability.knobs.damping to re-run"}
+          verlet_margin: {type: array, items: {$ref: "params.schema.yaml#/properties/verlet_margin"}, description: "values of stability.knobs.verlet_margin to re-run"}
   studies:
     type: object
     description: the studies, by name (calibration, size, gamma, cohesion, packing, fuzz, or your own)
