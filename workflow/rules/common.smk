@@ -26,7 +26,8 @@ wildcard_constraints:
 
 
 def run_files():
-    return sorted(OWNED)
+    """The thesis studies' run files (the aggregation's inputs; the stability runs are the stability report's)."""
+    return sorted({r["path"] for r in RUNS})
 
 
 def packing_files():
