@@ -15,7 +15,7 @@ params:                    # simulation parameters of every run (names as in `jc
   softening: 1.0           # tensile softening factor zeta [-]; 1 = Yade (eq. 3.11)
   gamma: 1.45              # interaction range coefficient [-] (Table 4.5)
   damping: 0.4             # Cundall local damping [-] (thesis 4.4.2); a model parameter: 0.2-0.6 moves the UCS -4.5 to +7.4 % (stability study)
-  dt_safety: 0.8           # time step / P-wave time step [-] (Yade scripts); stability study: UCS within the seed noise of dt 0.1, 1.5x below the first divergence (hexagonal at 1.2)
+  dt_safety: 0.8           # time step / P-wave time step [-] (Yade scripts); stability study: UCS -1.1 % against dt 0.1 (3 seeds), 1.5x below the first divergence (hexagonal at 1.2)
   strain_rate: 0.5         # axial strain rate [1/s] (0.05 mm/ms, thesis 4.4.2); stability study: UCS +2.6 % against 0.05 /s (3 seeds), 1 /s: +8.4 %
   stop_fraction: 0.5       # stop once the stress is below this fraction of the peak [-]
   max_strain: 0.01         # stop at this strain [-]
@@ -94,6 +94,7 @@ stability:                 # `snakemake -j2 stability` (also in `all`): speed ag
     dt_safety: [0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0]     # time-step factors [-] (x axis of both maps)
     gamma: [1.2, 1.3, 1.4, 1.45, 1.5]                       # interaction range [-]: bonds per sphere (map against gamma)
     fuzz: [0.0, 0.2, 0.4, 0.6]                              # radius spread [-]: smaller spheres set dt (map against fuzz)
+    method: [random, hexagonal]                             # packing [-]: the lattice has 17 bonds per sphere (map against packing)
   seed_check:              # re-run these sweep values on more packings (default and reference added): seed means
     seeds: [2, 3]          # extra packing seeds
     dt_safety: [1.0, 1.2]  # the cheaper time steps of the sweep [-]

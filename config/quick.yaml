@@ -57,6 +57,7 @@ stability:                 # speed against accuracy and stability map (issue 6),
     dt_safety: [0.8, 1.2, 1.4]   # time-step factors [-]
     gamma: [1.3, 1.45]           # interaction range [-]
     fuzz: [0.0, 0.3]             # radius spread [-]
+    method: [random, hexagonal]  # packings [-]
   seed_check:              # re-run on another packing (default and reference added)
     seeds: [2]             # extra seed
     dt_safety: [1.2]       # time-step factor [-]

@@ -59,7 +59,9 @@ from .study import PACKING_KEYS, _check_packing, fmt, run_identity
 #: the numerical knobs swept one at a time
 KNOBS = ("dt_safety", "strain_rate", "damping", "verlet_margin")
 #: the second axis of each stability map (the first is dt_safety)
-MAP_AXES = ("gamma", "fuzz")
+MAP_AXES = ("gamma", "fuzz", "method")
+#: packing generators of the method map (a hexagonal lattice has 17 bonds per sphere at gamma 1.45)
+METHODS = ("random", "hexagonal", "rsa")
 #: knobs whose converged reference is their smallest value
 REFERENCE_SMALLEST = ("dt_safety", "strain_rate", "radius")
 #: statuses of a run that finished normally (see jcfpm.loading)
@@ -70,7 +72,8 @@ MAP_KEYS = ("max_strain", "dt_safety") + MAP_AXES
 DEFAULT_MAP_STRAIN = 0.001
 DEFAULT_TOLERANCES = (1.0, 2.0)
 
-MAP_TITLES = {"gamma": "the interaction range γ", "fuzz": "the radius spread (fuzz)"}
+MAP_TITLES = {"gamma": "the interaction range γ", "fuzz": "the radius spread (fuzz)",
+              "method": "the packing (bonds per sphere)"}
 LABELS = {  # axis and legend text
     "dt_safety": "dt_safety = Δt / (min R √(ρ/E)) [-]",
     "strain_rate": "strain rate [1/s]",
@@ -79,7 +82,19 @@ LABELS = {  # axis and legend text
     "radius": "particle radius [mm]",
     "gamma": "interaction range γ [-]",
     "fuzz": "radius spread fuzz: R (1 ± fuzz) [-]",
+    "method": "packing (bonds per sphere at creation)",
 }
+
+
+def _eq(a, b):
+    """Equal: strings exactly (the method axis), numbers up to rounding."""
+    if isinstance(a, str) or isinstance(b, str):
+        return np.asarray(a, dtype=object) == b
+    return _same(a, b)
+
+
+def _fy(y):
+    return y if isinstance(y, str) else f"{y:g}"
 
 
 # ----------------------------------------------------------------------------- config -> runs
@@ -184,14 +199,20 @@ def expand_stability(config, runs):
     dts = [_number("stability.map.dt_safety", v) for v in _list("stability.map.dt_safety", m.get("dt_safety"))]
     max_strain = m.get("max_strain", DEFAULT_MAP_STRAIN)
     for axis in MAP_AXES:
-        ys = [_number(f"stability.map.{axis}", v) for v in _list(f"stability.map.{axis}", m.get(axis))]
+        if axis == "method":
+            ys = _list("stability.map.method", m.get(axis))
+            for v in ys:
+                if v not in METHODS:
+                    raise InputError(f"stability.map.method ({v!r}): unknown packing; allowed: {', '.join(METHODS)}")
+        else:
+            ys = [_number(f"stability.map.{axis}", v) for v in _list(f"stability.map.{axis}", m.get(axis))]
         if ys and not dts:
             raise InputError(f"stability.map.{axis}: a map needs stability.map.dt_safety values too")
         for y in ys:
             for dt in dts:
-                where = f"stability.map (dt_safety {dt:g}, {axis} {y:g})"
-                if axis == "fuzz":
-                    packing = {**pk, "fuzz": y}
+                where = f"stability.map (dt_safety {dt:g}, {axis} {_fy(y)})"
+                if axis in ("fuzz", "method"):
+                    packing = {**pk, axis: y}
                     _check_packing(where, packing, seed, config)
                     overrides = {"dt_safety": dt, "max_strain": max_strain}
                 else:
@@ -284,6 +305,7 @@ def stability_index(config, runs, stability_runs):
         if r["study"].startswith("stability_map_"):
             axis = r["study"][len("stability_map_"):]
             kind, knob, value = "map", f"map_{axis}", r["values"][axis]
+            value = float("nan") if isinstance(value, str) else value
         else:
             knob = r["study"][len("stability_"):]
             kind, value = ("knob" if r["seed"] == _seed(s) else "seed_check"), r["values"][knob]
@@ -307,7 +329,7 @@ def report_settings(config):
     params = validate_params(dict(config.get("params") or {}))
     pk = _packing(s)
     defaults = {k: params[k] for k in KNOBS + ("gamma",)}
-    defaults.update(radius=float(pk["radius"]), fuzz=float(pk["fuzz"]))
+    defaults.update(radius=float(pk["radius"]), fuzz=float(pk["fuzz"]), method=str(pk["method"]))
     return dict(tolerances_pct=tolerances(s), defaults=defaults,
                 map_max_strain=float((s.get("map") or {}).get("max_strain", DEFAULT_MAP_STRAIN)),
                 size_study=s.get("size_study"), seed_study=s.get("seed_study"))
@@ -341,6 +363,8 @@ def measure(path):
     for k in KNOBS + ("gamma",):
         m[k] = float(at.get(k, nan))
     m["radius"] = float(at.get("packing_radius", nan))
+    m["method"] = str(at.get("packing_generator", ""))
+    m["coordination"] = float(at.get("coordination", nan))
     m["fuzz"] = float(at.get("packing_fuzz", nan))
     ke = np.asarray(h.get("kinetic_energy", []), float)
     work = np.asarray(h.get("work", np.zeros_like(ke)), float)
@@ -481,7 +505,7 @@ def _is_default(row, defaults):
         return bool(_same(row.value, defaults.get(row.knob, np.nan)))
     if row.kind == "map":
         axis = row.knob[len("map_"):]
-        return bool(_same(row.dt_safety, defaults["dt_safety"]) and _same(row[axis], defaults[axis]))
+        return bool(_same(row.dt_safety, defaults["dt_safety"]) and _eq(row[axis], defaults[axis]))
     return False
 
 
@@ -490,7 +514,8 @@ COLUMNS = ["kind", "knob", "value", "default", "status", "diverged_at_step", "uc
            "slope_gpa", "reference", "is_reference", "ucs_err_pct", "strain_at_peak_err_pct", "slope_err_pct",
            "wall_time_s", "steps", "particle_steps", "n_particles", "dt_s", "t_peak_s", "t_transit_s",
            "t_peak_over_transit", "ke_over_elastic_at_peak", "max_ke_over_input", "dt_safety", "strain_rate",
-           "damping", "verlet_margin", "gamma", "radius", "fuzz", "study", "variant", "seed", "path"]
+           "damping", "verlet_margin", "gamma", "radius", "fuzz", "method", "coordination", "study", "variant", "seed",
+           "path"]
 
 
 def stability_report(index, settings, summary_csv, report_md, figures_dir):
@@ -740,12 +765,12 @@ def _map_text(df, settings):
               f"| {axis} | largest stable dt_safety tested | smallest diverged dt_safety (step) | max KE / input, "
               "largest stable |", "|---|---|---|---|"]
         for y in sorted(d[axis].unique()):
-            row = d[_same(d[axis], y)]
+            row = d[_eq(d[axis], y)]
             ok, div = row[row.diverged_at_step < 0], row[row.diverged_at_step >= 0]
             lo = ok.dt_safety.max() if len(ok) else np.nan
             first = div.sort_values("dt_safety").iloc[0] if len(div) else None
             ratio = ok.loc[ok.dt_safety.idxmax(), "max_ke_over_input"] if len(ok) else np.nan
-            L.append(f"| {y:g} | {lo:g} | " +
+            L.append(f"| {_fy(y)} | {lo:g} | " +
                      (f"{first.dt_safety:g} (step {first.diverged_at_step})" if first is not None else "none") +
                      f" | {ratio:.3g} |")
         L.append("")
@@ -874,13 +899,17 @@ def plot_map(df, axis, settings, png):
                 bbox=dict(boxstyle="round,pad=0.15", fc="k" if r.diverged_at_step >= 0 else "w", alpha=0.6, lw=0))
     dflt = settings["defaults"]
     jd = [j for j, x in enumerate(xs) if _same(x, dflt["dt_safety"])]
-    idf = [i for i, y in enumerate(ys) if _same(y, dflt[axis])]
+    idf = [i for i, y in enumerate(ys) if _eq(y, dflt[axis])]
     if jd and idf:
         ax.add_patch(Rectangle((jd[0] - 0.46, idf[0] - 0.46), 0.92, 0.92, fill=False, ec="r", lw=3,
-                               label=f"default (dt_safety {dflt['dt_safety']:g}, {axis} {dflt[axis]:g})"))
+                               label=f"default (dt_safety {dflt['dt_safety']:g}, {axis} {_fy(dflt[axis])})"))
         ax.legend(loc="upper left", bbox_to_anchor=(0, -0.2), fontsize=8, frameon=False)
     ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs])
-    ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
+    if axis == "method":  # name the packing with its bonds per sphere
+        z = {y: d[_eq(d[axis], y)].coordination.mean() for y in ys}
+        ax.set_yticks(range(len(ys)), [f"{y} ({z[y]:.1f})" for y in ys])
+    else:
+        ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
     ax.set_xlabel(LABELS["dt_safety"])
     ax.set_ylabel(LABELS[axis])
     cb = fig.colorbar(im, ax=ax, extend="max")

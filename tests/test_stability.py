@@ -50,7 +50,11 @@ def test_full_config_expands_with_the_default_run_shared_and_the_thesis_runs_unc
     assert {r["path"] for r in sc if not r["owner"]} == {"results/runs/calibration/base/seed~2.h5",
                                                         "results/runs/calibration/base/seed~3.h5"}
     stab = [r for r in stab if r["seed"] == 1]
-    assert len(stab) == 26 + 40 + 32 and sum(r["owner"] for r in stab) == 22 + 40 + 24
+    # the packing map: its random row is the gamma map's gamma = 1.45 row, its hexagonal row is new
+    h = by[("stability_map_method", "dt_safety~1.2/method~hexagonal")]
+    assert h["owner"] and h["packing"]["method"] == "hexagonal" and h["params"]["dt_safety"] == 1.2
+    assert by[("stability_map_method", "dt_safety~0.8/method~random")]["path"] == by[("stability_map_gamma", "dt_safety~0.8/gamma~1.45")]["path"]
+    assert len(stab) == 26 + 40 + 32 + 16 and sum(r["owner"] for r in stab) == 22 + 40 + 24 + 8
     index = stability_index(cfg, runs, stab)
     radius = [r for r in index if r["knob"] == "radius"]
     assert sorted(r["value"] for r in radius) == [0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]
@@ -59,7 +63,7 @@ def test_full_config_expands_with_the_default_run_shared_and_the_thesis_runs_unc
     out = output_files(cfg)
     assert out["summary"] == "results/stability/summary.csv" and "results/figures/stability_map_fuzz.pdf" in out["figures"]
     assert report_settings(cfg)["defaults"] == dict(dt_safety=0.8, strain_rate=0.5, damping=0.4, verlet_margin=0.1,
-                                                    gamma=1.45, radius=1.25e-3, fuzz=0.0)
+                                                    gamma=1.45, radius=1.25e-3, fuzz=0.0, method="random")
 
 
 def test_no_section_or_disabled_means_no_runs():
@@ -91,6 +95,7 @@ BAD = [
      r"stability.seed_check.seeds: seed 1 is the sweeps' own seed"),
     ({"knobs": {"dt_safety": [0.4]}, "seed_check": {"dt_safety": [0.4]}}, r"stability.seed_check.seeds = None"),
     ({"seed_check": {"seeds": [2], "gamma": [1.4]}}, r"stability.seed_check.gamma: unknown key"),
+    ({"map": {"dt_safety": [0.8], "method": ["cubic"]}}, r"stability.map.method \('cubic'\): unknown packing"),
 ]
 
 

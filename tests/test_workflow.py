@@ -52,7 +52,11 @@ def test_stability_outputs_exist_and_the_diverged_cell_is_recorded(quick):
     assert ok and all(r["status"] == "max_strain" for r in ok)
     dflt = [r for r in rows if r["knob"] == "dt_safety" and r["default"] == "True"]
     assert dflt[0]["path"] == "results/runs/calibration/base/seed~1.h5" and _is_number(dflt[0]["ucs_err_pct"])
-    for name in ("stability_pareto", "stability_map_gamma", "stability_map_fuzz"):
+    hexa = [r for r in rows if r["knob"] == "map_method" and r["method"] == "hexagonal"]
+    rand = [r for r in rows if r["knob"] == "map_method" and r["method"] == "random"]
+    # the lattice has more bonds per sphere than the random packing (on this small box 12.4 against 10-11)
+    assert len(hexa) == 3 and float(hexa[0]["coordination"]) > float(rand[0]["coordination"]) + 1
+    for name in ("stability_pareto", "stability_map_gamma", "stability_map_fuzz", "stability_map_method"):
         png = res / "figures" / f"{name}.png"
         assert png.stat().st_size > 5000 and png.with_suffix(".pdf").exists()
     report = (res / "stability" / "report.md").read_text()

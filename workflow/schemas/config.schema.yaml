@@ -157,6 +157,7 @@ properties:
           dt_safety: {type: array, items: {$ref: "params.schema.yaml#/properties/dt_safety"}, default: [], description: "time-step factors [-] (x axis)"}
           gamma: {type: array, items: {$ref: "params.schema.yaml#/properties/gamma"}, default: [], description: "interaction range [-] (y axis of the gamma map; empty: no map)"}
           fuzz: {type: array, items: {$ref: "#/definitions/packing/properties/fuzz"}, default: [], description: "radius spread [-] (y axis of the fuzz map; empty: no map)"}
+          method: {type: array, items: {type: string, enum: [random, hexagonal, rsa]}, default: [], description: "packing generators (y axis of the packing map: bonds per sphere; empty: no map)"}
       seed_check:
         type: object
         additionalProperties: false
