@@ -57,6 +57,25 @@ def pair_stiffness(ra, rb, young_a, young_b, poisson_a, poisson_b):
 
 
 @njit(**JIT_FLAGS)
+def elastic_energy(n_act, ia, ib, state, init_d, shear, pos, radius, young, poisson):
+    """Elastic energy [J] stored in the live interactions ``0..n_act-1``: ``1/2 kn D^2`` (eq. 3.8)
+    plus ``1/2 |Fs|^2 / ks`` (eq. 3.12), kn and ks of eq. 4.4-4.5; summed in interaction order."""
+    e = 0.0
+    for k in range(n_act):
+        if state[k] == DEAD:
+            continue
+        a = ia[k]
+        b = ib[k]
+        dx = pos[b, 0] - pos[a, 0]
+        dy = pos[b, 1] - pos[a, 1]
+        dz = pos[b, 2] - pos[a, 2]
+        d = radius[a] + radius[b] - np.sqrt(dx * dx + dy * dy + dz * dz) - init_d[k]
+        kn, ks = pair_stiffness(radius[a], radius[b], young, young, poisson, poisson)
+        e += 0.5 * kn * d * d + 0.5 * (shear[k, 0] ** 2 + shear[k, 1] ** 2 + shear[k, 2] ** 2) / ks
+    return e
+
+
+@njit(**JIT_FLAGS)
 def _zero(force, pen_out, k):
     force[k, 0] = 0.0
     force[k, 1] = 0.0

@@ -238,6 +238,7 @@ class Scene:
     def warm_up(self):
         """Compile the kernels (or load them from numba's cache) without advancing."""
         self._run(0, 0.0)
+        self.elastic_energy()
 
     # ------------------------------------------------------------------ checkpoints
     STATE_SCALARS = ("n", "n_bonds", "n_act", "n_csr", "dt", "tan_b", "tan_c", "margin", "step", "n_rebuild")
@@ -271,14 +272,9 @@ class Scene:
                      + 0.5 * np.sum(self.inertia * np.sum(self.angvel ** 2, axis=1)))
 
     def elastic_energy(self):
-        """Elastic energy stored in live interactions, normal + shear [J]."""
-        k = np.flatnonzero(self.state[: self.n_act] != contact.DEAD)
-        a, b = self.ia[k], self.ib[k]
-        dist = np.sqrt(np.sum((self.pos[b] - self.pos[a]) ** 2, axis=1))
-        d = self.radius[a] + self.radius[b] - dist - self.init_d[k]
-        fs2 = np.sum(self.shear[k] ** 2, axis=1)
-        kn = self.kn[k]
-        return float(0.5 * np.sum(kn * d ** 2) + 0.5 * np.sum(fs2 / (self.params["poisson"] * kn)))
+        """Elastic energy stored in live interactions, normal + shear [J] (kernel: contact.elastic_energy)."""
+        return float(contact.elastic_energy(self.n_act, self.ia, self.ib, self.state, self.init_d, self.shear,
+                                            self.pos, self.radius, self.params["young"], self.params["poisson"]))
 
     def broken_counts(self):
         bm = self.broken_mode
