@@ -68,6 +68,13 @@ def _finish_stress_strain(fig, ax, png, title, experiment, fontsize):
     if experiment:
         ax.plot([EXPERIMENT["strain_at_peak"]], [EXPERIMENT["ucs"] / 1e6], "k*", ms=11,
                 label=f"experiment, Pando & Flores ({EXPERIMENT['ucs'] / 1e6:.2f} MPa at {EXPERIMENT['strain_at_peak']})")
+    stress_strain_axes(ax, title, fontsize)
+    fig.tight_layout()
+    _save(fig, png)
+
+
+def stress_strain_axes(ax, title, fontsize):
+    """Axis labels (strain [-], stress [MPa]), title, grid, origin at zero, legend."""
     ax.set_xlabel("axial strain [-]")
     ax.set_ylabel("axial stress [MPa]")
     ax.set_title(title)
@@ -75,8 +82,6 @@ def _finish_stress_strain(fig, ax, png, title, experiment, fontsize):
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=fontsize)
-    fig.tight_layout()
-    _save(fig, png)
 
 
 def _save(fig, png):
@@ -113,18 +118,15 @@ def plot_calibration(curves, res, png, target_curve=None, title=None, mean_only=
         ax.axhline(t["ucs"] / 1e6, color="r", ls=":", label=f"target UCS {t['ucs'] / 1e6:.2f} MPa")
     ax.plot([res["strain_at_peak_mean"]], [res["ucs_mean"] / 1e6], "o", mfc="none", mec="C0", ms=9,
             label=f"model: {res['ucs_mean'] / 1e6:.2f} MPa at {res['strain_at_peak_mean']:.5f}")
-    p = res["parameters"]
-    text = ", ".join(f"{k} {v / 1e6:.3g} MPa" if k in ("cohesion", "tensile_strength") else
-                     f"E {v / 1e9:.3g} GPa" if k == "young" else f"{k} {v:.3g}" for k, v in p.items())
-    _finish_stress_strain(fig, ax, png, title or f"calibrated ({res['runs']} runs)\n{text}", experiment=False,
-                          fontsize=7)
+    _finish_stress_strain(fig, ax, png, title or f"calibrated ({res['runs']} runs)\n{_param_text(res['parameters'])}",
+                          experiment=False, fontsize=7)
 
 
 def _param_text(p):
-    return ", ".join(f"c {p['cohesion'] / 1e6:.2f} MPa" if k == "cohesion" else
-                     f"t {p['tensile_strength'] / 1e6:.2f} MPa" if k == "tensile_strength" else
-                     f"E {p['young'] / 1e9:.1f} GPa" if k == "young" else f"γ {p['gamma']:.2f}"
-                     for k in ("gamma", "cohesion", "tensile_strength", "young"))
+    """The calibrated parameters present in ``p`` in readable units: γ, c, t [MPa], E [GPa]."""
+    fmt = {"gamma": lambda v: f"γ {v:.2f}", "cohesion": lambda v: f"c {v / 1e6:.2f} MPa",
+           "tensile_strength": lambda v: f"t {v / 1e6:.2f} MPa", "young": lambda v: f"E {v / 1e9:.1f} GPa"}
+    return ", ".join(f(p[k]) for k, f in fmt.items() if k in p)
 
 
 def plot_calibration_cases(cases, main, png):
@@ -142,13 +144,7 @@ def plot_calibration_cases(cases, main, png):
     t = cases[main]["summary"]["targets"]
     if "ucs" in t and "strain_at_peak" in t:
         ax.plot([t["strain_at_peak"]], [t["ucs"] / 1e6], "k*", ms=12, label="target (experiment)")
-    ax.set_xlabel("axial strain [-]")
-    ax.set_ylabel("axial stress [MPa]")
-    ax.set_title("Same targets, different parameter sets (mean of seeds)")
-    ax.grid(alpha=0.3)
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    ax.legend(fontsize=6.5)
+    stress_strain_axes(ax, "Same targets, different parameter sets (mean of seeds)", 6.5)
     keys = ["gamma", "cohesion", "tensile_strength", "young"]
     ref = cases[main]["summary"]["all_parameters"]
     w = 0.8 / max(len(names), 1)
