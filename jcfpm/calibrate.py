@@ -49,7 +49,8 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import curve_summary
-from .io import InputError
+from .io import FINISHED as OK
+from .io import InputError, atomic_path
 from .params import PARAMS, validate_params
 
 #: parameters the calibration may move, with default bounds (unit of the parameter)
@@ -63,7 +64,6 @@ STRENGTHS = ("cohesion", "tensile_strength")
 TARGET_KEYS = ("ucs", "strain_at_peak", "young_modulus")
 TARGET_UNITS = {"ucs": "Pa", "strain_at_peak": "-", "young_modulus": "Pa"}
 DEFAULT_TOLERANCE = {"ucs": 0.005, "strain_at_peak": 0.025, "young_modulus": 0.02}
-OK = ("ok", "max_strain", "max_steps")
 
 
 class _Done(Exception):
@@ -221,7 +221,6 @@ class Calibration:
         self.log = log
         self.evaluations = []
         self.t0 = None
-        self.fps = [_packing_hash(p) for p in packings]
 
     # -- parameters <-> variables
     def params_of(self, x):
@@ -252,7 +251,7 @@ class Calibration:
     def evaluate(self, params, phase):
         from .loading import run_uniaxial
 
-        key = _eval_key(self.fps, params)
+        key = _eval_key(self.packings, params)
         rows = self._cached.get(key)
         replay = rows is not None
         if rows is None:
@@ -441,16 +440,11 @@ class Calibration:
         self._cached[key] = rows
 
 
-def _packing_hash(p):
-    h = hashlib.sha256()
-    h.update(np.ascontiguousarray(p[0], dtype=np.float64).tobytes())
-    h.update(np.ascontiguousarray(p[1], dtype=np.float64).tobytes())
-    return h.hexdigest()[:16]
+def _eval_key(packings, params):
+    """Cache key of one evaluation: the run fingerprints (packing and parameters) of its seeds."""
+    from .api import fingerprint
 
-
-def _eval_key(fps, params):
-    return hashlib.sha256(json.dumps([fps, {k: v for k, v in sorted(params.items()) if k != "threads"}])
-                          .encode()).hexdigest()
+    return hashlib.sha256("".join(fingerprint(p[0], p[1], params) for p in packings).encode()).hexdigest()
 
 
 def _short(k, v):
@@ -479,6 +473,8 @@ def calibrate(packing_files, params, free, targets, out_dir, tolerance=None, max
     if target_curve is not None:
         targets["curve"] = read_curve_csv(target_curve) if not isinstance(target_curve, tuple) else target_curve
     check_targets(targets, tolerance)  # bad input is reported before any packing is read or run
+    if "curve" in targets:
+        curve_targets(targets["curve"], {}, curve_keys)  # names a bad --curve-targets key
     check_start(validate_params(params), check_free(free))
     check_budget(max_evaluations, secant_steps)
     packings = []
@@ -499,26 +495,35 @@ def calibrate(packing_files, params, free, targets, out_dir, tolerance=None, max
 
 
 def write_outputs(out_dir, res, target_curve=None):
-    import yaml
-
     from .figures import mean_curve, plot_calibration
-    from .io import atomic_path
 
     out_dir = Path(out_dir)
     curves = res.pop("curves")
-    g, m, lo, hi = mean_curve(curves) if len(curves) > 1 else (curves[0][0], curves[0][1], None, None)
+    g, m = mean_curve(curves)[:2] if len(curves) > 1 else curves[0]
     with atomic_path(out_dir / "curves.csv") as tmp:
         np.savetxt(tmp, np.column_stack([g, m]), delimiter=",", header="strain [-],stress [Pa]", comments="")
-    frag = {"params": {k: float(v) for k, v in res["parameters"].items()}}
-    with atomic_path(out_dir / "params.yaml") as tmp:
-        Path(tmp).write_text(
-            f"# calibrated by jcfpm calibrate: mean of {res['seeds']} seeds, UCS {res['ucs_mean'] / 1e6:.3f} MPa, "
-            f"strain at peak {res['strain_at_peak_mean']:.5f} ({'converged' if res['converged'] else 'NOT converged'},"
-            f" {res['runs']} runs). Use under `params:` of a study.\n" + yaml.safe_dump(frag, sort_keys=False))
+    _write_fragment(out_dir / "params.yaml", res["parameters"],
+                    f"# calibrated by jcfpm calibrate: mean of {res['seeds']} seeds, UCS {res['ucs_mean'] / 1e6:.3f} MPa, "
+                    f"strain at peak {res['strain_at_peak_mean']:.5f} "
+                    f"({'converged' if res['converged'] else 'NOT converged'}, {res['runs']} runs). "
+                    "Use under `params:` of a study.\n")
     plot_calibration(curves, res, out_dir / "calibration.png", target_curve=target_curve)
-    with atomic_path(out_dir / "summary.json") as tmp:
-        Path(tmp).write_text(json.dumps(_jsonable(res), indent=1))
+    _write_json(out_dir / "summary.json", res)
     return res
+
+
+def _write_fragment(path, parameters, header):
+    """A config fragment ``params: {name: value}`` below ``header`` (comment lines), atomically."""
+    import yaml
+
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(header + yaml.safe_dump({"params": {k: float(v) for k, v in parameters.items()}},
+                                                     sort_keys=False))
+
+
+def _write_json(path, obj):
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(json.dumps(_jsonable(obj), indent=1))
 
 
 def _jsonable(o):
@@ -619,10 +624,8 @@ def calibration_report(case_dirs, main, out_dir, tables_dir, figures_dir):
     and the figures ``calibration_fit``, ``calibration_nonunique`` and (with a finer model)
     ``fig_5_8``.  Returns the paths written."""
     import pandas as pd
-    import yaml
 
     from .figures import plot_calibration, plot_calibration_cases, plot_transfer
-    from .io import atomic_path
     from .results import write_table
 
     out_dir, tables_dir, figures_dir = Path(out_dir), Path(tables_dir), Path(figures_dir)
@@ -643,19 +646,14 @@ def calibration_report(case_dirs, main, out_dir, tables_dir, figures_dir):
     top["cases"] = {n: {k: v for k, v in c["summary"].items() if k not in ("baseline_curve",)} for n, c in cases.items()}
     top["runs_all_cases"] = int(sum(c["summary"]["runs"] for c in cases.values()))
     top["wall_time_all_cases_s"] = float(sum(c["summary"]["wall_time_s"] for c in cases.values()))
-    written = []
-    with atomic_path(out_dir / "summary.json") as tmp:
-        Path(tmp).write_text(json.dumps(_jsonable(top), indent=1))
-    written.append(out_dir / "summary.json")
-    frag = {"params": {k: float(v) for k, v in m["parameters"].items()}}
-    with atomic_path(out_dir / "calibrated.yaml") as tmp:
-        Path(tmp).write_text(
-            f"# jcfpm calibrate, case {main}: mean of {m['seeds']} seeds UCS {m['ucs_mean'] / 1e6:.3f} MPa "
-            f"({m['error_pct'].get('ucs', float('nan')):+.2f} %), strain at peak {m['strain_at_peak_mean']:.5f} "
-            f"({m['error_pct'].get('strain_at_peak', float('nan')):+.2f} %), {m['runs']} runs.\n"
-            "# Paste under `params:` of config/config.yaml (or a study's `params:`) to run the studies calibrated.\n"
-            + yaml.safe_dump(frag, sort_keys=False))
-    written.append(out_dir / "calibrated.yaml")
+    _write_json(out_dir / "summary.json", top)
+    _write_fragment(out_dir / "calibrated.yaml", m["parameters"],
+                    f"# jcfpm calibrate, case {main}: mean of {m['seeds']} seeds UCS {m['ucs_mean'] / 1e6:.3f} MPa "
+                    f"({m['error_pct'].get('ucs', float('nan')):+.2f} %), strain at peak "
+                    f"{m['strain_at_peak_mean']:.5f} ({m['error_pct'].get('strain_at_peak', float('nan')):+.2f} %), "
+                    f"{m['runs']} runs.\n# Paste under `params:` of config/config.yaml (or a study's `params:`) "
+                    "to run the studies calibrated.\n")
+    written = [out_dir / "summary.json", out_dir / "calibrated.yaml"]
     rows = []
     for n, c in cases.items():
         s = c["summary"]
@@ -677,8 +675,7 @@ def calibration_report(case_dirs, main, out_dir, tables_dir, figures_dir):
     written += [tables_dir / "calibration.csv", tables_dir / "calibration.md"]
     # figures
     mc = cases[main]
-    res = dict(m, curves=None)
-    plot_calibration([(mc["curve"][:, 0], mc["curve"][:, 1])], res, figures_dir / "calibration_fit.png",
+    plot_calibration([(mc["curve"][:, 0], mc["curve"][:, 1])], m, figures_dir / "calibration_fit.png",
                      title=f"Calibrated {1e3 * _case_radius(m):g} mm model against the experiment "
                            f"({m['seeds']} seeds, {m['runs']} runs)", mean_only=True)
     written.append(figures_dir / "calibration_fit.png")

@@ -11,7 +11,7 @@ import math
 import sys
 from pathlib import Path
 
-from .io import InputError
+from .io import FINISHED, InputError
 
 PSI_PER_PA = 1.0 / 6894.757293168
 
@@ -54,7 +54,7 @@ def cmd_simulate(a):
     print(f"{a.out}: status {at['status']}, UCS {_fmt_mpa(at['ucs'])} at strain {at['strain_at_peak']:.5f}, "
           f"E {at['young_modulus'] / 1e9:.2f} GPa, {at['steps']} steps in {at['wall_time_s']:.1f} s "
           f"({at['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s)")
-    return 0 if at["status"] in ("ok", "max_strain", "max_steps") else 3
+    return 0 if at["status"] in FINISHED else 3
 
 
 # ----------------------------------------------------------------------------- inspect

@@ -157,6 +157,9 @@ def read_packing(path):
 
 
 # ----------------------------------------------------------------------------- run files
+#: ``status`` of a run that finished normally (set by jcfpm.loading: stopped after the peak, or at
+#: max_strain / max_steps); anything else (``diverged at step N: ...``) is a failed run
+FINISHED = ("ok", "max_strain", "max_steps")
 HISTORY_UNITS = {
     "step": "-", "time": "s", "strain": "-", "stress": "Pa", "broken_tensile": "-",
     "broken_shear": "-", "kinetic_energy": "J", "work": "J", "elastic_energy": "J", "n_interactions": "-",

@@ -12,10 +12,10 @@ import pandas as pd
 
 from . import thesis
 from .figures import plot_study_curves, plot_trend
+from .io import FINISHED as OK
 from .io import atomic_path
 from .results import load_curve, markdown, study_table, write_table
 
-OK = ("ok", "max_strain", "max_steps")
 
 
 def _mm(r):

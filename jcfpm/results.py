@@ -21,7 +21,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from .io import _read_attrs, atomic_path, read_run
+from .io import FINISHED, _read_attrs, atomic_path, read_run
 from .params import PARAMS
 
 RESULT_KEYS = ("ucs", "strain_at_peak", "young_modulus", "n_particles", "n_bonds_initial", "coordination",
@@ -101,7 +101,7 @@ def study_table(df, study):
     d = df[df.study == study].copy()
     d["ucs_mpa"] = d.ucs / 1e6
     d["young_gpa"] = d.young_modulus / 1e9
-    ok = d.status.isin(["ok", "max_strain", "max_steps"])
+    ok = d.status.isin(FINISHED)
     agg = {"ucs_mpa": ["mean", "std", "min", "max"], "strain_at_peak": ["mean", "std"],
            "young_gpa": ["mean", "std"], "n_bonds_initial": "mean", "coordination": "mean",
            "broken_tensile": "mean", "broken_shear": "mean", "n_particles": "mean", "wall_time_s": "mean",

@@ -52,6 +52,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .io import FINISHED as OK
 from .io import InputError, atomic_path
 from .params import validate_params
 from .study import PACKING_KEYS, _check_packing, fmt, run_identity
@@ -64,8 +65,6 @@ MAP_AXES = ("gamma", "fuzz", "method")
 METHODS = ("random", "hexagonal", "rsa")
 #: knobs whose converged reference is their smallest value
 REFERENCE_SMALLEST = ("dt_safety", "strain_rate", "radius")
-#: statuses of a run that finished normally (see jcfpm.loading)
-OK = ("ok", "max_strain", "max_steps")
 SECTION_KEYS = ("enabled", "packing", "seed", "knobs", "size_study", "seed_study", "tolerances_pct", "map",
                 "seed_check")
 MAP_KEYS = ("max_strain", "dt_safety") + MAP_AXES
