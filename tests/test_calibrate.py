@@ -183,3 +183,13 @@ def test_workflow_cases_name_the_bad_key():
     cfg["calibrate"]["free"] = {"young": [1e9, 2e9]}
     with pytest.raises(InputError, match="start value must lie within the bounds free.young"):
         workflow_cases(cfg)
+
+
+def test_bad_curve_target_key_is_refused_before_any_file(packings, tmp_path):
+    f = tmp_path / "curve.csv"
+    eps = np.linspace(0, 0.003, 31)
+    np.savetxt(f, np.column_stack([eps, 1e10 * eps * (1 - eps / 0.006)]), delimiter=",")
+    with pytest.raises(InputError, match="'peak' is not a target"):
+        calibrate(packings, BASE, FREE, {}, tmp_path / "never", target_curve=f, curve_keys=("peak",),
+                  log=lambda m: None)
+    assert not (tmp_path / "never").exists()
