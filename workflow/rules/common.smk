@@ -6,6 +6,7 @@ import re
 from jcfpm.calibrate import MAIN_CASE, workflow_cases
 from jcfpm.study import expand_studies, packing_path, packing_requests, specimen_arguments
 from jcfpm.report import STUDY_FIGURES
+from jcfpm.resources import packing_request, run_request
 from jcfpm.stability import expand_stability, output_files, report_settings, stability_index
 
 
@@ -202,3 +203,15 @@ def all_outputs():
     cracks = crack_figure_files() if any(r["study"] == "calibration" for r in RUNS) else []
     return (["results/summary.h5", "results/report.md"] + table_files() + figure_files() + slice_files() + cracks
             + stability_files())
+
+
+# ----------------------------------------------------------------------------- cluster requests (jcfpm.resources)
+def simulate_request(wildcards, attempt=1, threads=None):
+    """threads, priority, runtime [min] and mem_mb of a simulate job, from its expected spheres and steps
+    (runtime for ``threads`` threads: the rule's, after Snakemake capped them at --cores)."""
+    return run_request(_run(wildcards), specimen(), attempt, threads)
+
+
+def pack_request(wildcards, attempt=1):
+    """priority, runtime [min] and mem_mb of a pack job."""
+    return packing_request(wildcards.method, float(wildcards.radius), float(wildcards.fuzz), specimen(), attempt)

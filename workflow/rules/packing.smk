@@ -9,6 +9,11 @@ rule pack:
         "benchmarks/pack/method~{method}/radius~{radius}/fuzz~{fuzz}/seed~{seed}.tsv"
     params:
         specimen=specimen(),
+    priority: lambda wildcards: pack_request(wildcards)["priority"]
+    resources:
+        runtime=lambda wildcards, attempt: pack_request(wildcards, attempt)["runtime"],
+        mem_mb=lambda wildcards, attempt: pack_request(wildcards, attempt)["mem_mb"],
+    retries: 2
     script:
         "../scripts/pack.py"
 

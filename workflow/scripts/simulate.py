@@ -1,4 +1,5 @@
-"""Snakemake: one uniaxial compression run (jcfpm.api.simulate)."""
+"""Snakemake: one run of a test scene (jcfpm.api.simulate)."""
+import os
 import sys
 from pathlib import Path
 
@@ -13,6 +14,8 @@ if snakemake.params.vtk_every:  # noqa: F821
     from jcfpm.vtk import VtkWriter
 
     on_sample = VtkWriter(snakemake.params.vtk_dir, prefix="run", every=snakemake.params.vtk_every)  # noqa: F821
-# a job killed before finishing left a checkpoint: continue from it
-at = simulate(snakemake.input.packing, params, snakemake.output[0], resume=True, on_sample=on_sample)  # noqa: F821
-print({k: at[k] for k in ("status", "ucs", "strain_at_peak", "young_modulus", "steps", "wall_time_s")})
+# a job killed before finishing (or by the scheduler, then retried) left a checkpoint: continue from it;
+# checkpoints every JCFPM_CHECKPOINT_EVERY_S seconds of wall time (default 300)
+at = simulate(snakemake.input.packing, params, snakemake.output[0], resume=True, on_sample=on_sample,  # noqa: F821
+              checkpoint_every_s=float(os.environ.get("JCFPM_CHECKPOINT_EVERY_S", 300)))
+print({k: at[k] for k in ("scene", "status", "peak_stress", "strain_at_peak", "young_modulus", "steps", "wall_time_s")})
