@@ -4,7 +4,7 @@ Not a test.  Every case runs in a fresh child process, so ``ru_maxrss`` is the p
 resident memory of that case alone (numba loads its cached machine code first, and a
 tiny warm-up packing is made before the clock starts: the time is generation only).
 
-    python benchmarks/bench_packing.py            # random 1.25-0.5 mm, hexagonal, rsa
+    python benchmarks/bench_packing.py            # random 1.25-0.5 mm, relaxed 1.25 mm, hexagonal, rsa
     python benchmarks/bench_packing.py --full     # also random 0.25 mm (~1.6 M spheres)
 
 Writes benchmarks/results/bench_packing.json and prints a table.  Set
@@ -36,7 +36,8 @@ def one(method, radius):
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(json.dumps(dict(method=method, radius_mm=radius * 1e3, n=attrs["n_particles"],
                           n_cell=attrs.get("cell_n_particles"),
-                          iterations=attrs.get("relax_iterations"),
+                          iterations=attrs.get("compaction_steps", attrs.get("relax_iterations")),
+                          cell_solid_fraction=attrs.get("cell_solid_fraction"),
                           solid_fraction_pct=100 * attrs["solid_fraction"], time_s=dt,
                           peak_rss_mb=rss / 1024, rss_before_mb=rss0 / 1024)))
 
@@ -52,6 +53,7 @@ def main():
     cases = [("random", r) for r in (1.25e-3, 1.0e-3, 0.75e-3, 0.5e-3)]
     if a.full:
         cases.append(("random", 0.25e-3))
+    cases += [("relaxed", 1.25e-3)]
     cases += [("hexagonal", r) for r in (1.25e-3, 0.5e-3, 0.25e-3)]
     cases += [("rsa", r) for r in (1.25e-3, 0.75e-3, 0.5e-3)]
     env = dict(os.environ)
