@@ -43,7 +43,7 @@ def main(argv=None):
     from jcfpm.analysis import curve_summary, relative_differences
     from jcfpm.figures import plot_curves
     from jcfpm.io import atomic_path, read_packing
-    from jcfpm.loading import run_uniaxial
+    from jcfpm.scenes import run_test as run_uniaxial
     from jcfpm.params import validate_params
 
     results, curves, styles = {}, [], []

@@ -2,8 +2,8 @@
 
 Sets up the uniaxial scene of the thesis cylinder (same initial velocities as
 ``run_uniaxial``), advances it into the loaded elastic range, then times each kernel
-that ``engine.run_steps`` chains (``contact.mark_new_contacts``,
-``contact.interaction_forces``, ``integrate.gather_forces``, ``integrate.leapfrog``)
+that the law's ``run_steps`` chains (``laws.jcfpm.mark_new_contacts``,
+``laws.jcfpm.interaction_forces``, ``core.integrate.gather_forces``, ``core.integrate.leapfrog``)
 separately, with the scene's own arrays (restored after each kernel), and the
 Python-side work: ``Scene.rebuild_candidates`` (the neighbour list) and the
 per-record output of ``run_uniaxial``.  Medians of repeats.  The force kernel is also
@@ -89,8 +89,8 @@ def uniaxial_scene(path, params):
     """A Scene set up as run_uniaxial does (velocity profile, loaded layers fixed in z)."""
     import numpy as np
     from jcfpm.io import read_packing
-    from jcfpm.loading import loaded_layers
-    from jcfpm.scene import Scene
+    from jcfpm.core.state import Scene
+    from jcfpm.scenes.platens import loaded_layers
     pos, rad, _ = read_packing(path)
     bottom, top = loaded_layers(pos, rad)
     sc = Scene(pos, rad, params)
@@ -102,8 +102,8 @@ def uniaxial_scene(path, params):
     sc.vel[:, 2] = v - 2.0 * v * (sc.pos[:, 2] - z0) / h0
     sc.vel[bot_s, 2] = v
     sc.vel[top_s, 2] = -v
-    sc.fixed_z[bot_s] = 1
-    sc.fixed_z[top_s] = 1
+    sc.fixed[bot_s, 2] = 1
+    sc.fixed[top_s, 2] = 1
     sc.prepare(params["verlet_margin"] * float(sc.radius.min()))
     sc.warm_up()
     return sc, bot_s, top_s
@@ -120,8 +120,8 @@ def main(argv=None):
     sys.path.insert(0, str(ROOT))
     import numba
     import numpy as np
-    from jcfpm import contact
-    from jcfpm.integrate import gather_forces, leapfrog
+    from jcfpm.core.integrate import gather_forces, leapfrog
+    from jcfpm.laws import jcfpm as contact
     from jcfpm.params import validate_params
 
     numba.set_num_threads(min(a.threads, numba.config.NUMBA_NUM_THREADS))
@@ -146,7 +146,7 @@ def main(argv=None):
     rebuilds_per_1000 = sc.n_rebuild - rb1
     m = sc.n_act
 
-    inter = {k: getattr(sc, k) for k in sc.INTER_ARRAYS}
+    inter = {k: getattr(sc, k) for k in sc.law.INTER_ARRAYS}
     saved = {k: v.copy() for k, v in inter.items()}
     saved_bm, saved_bs = sc.broken_mode.copy(), sc.broken_step.copy()
 
@@ -159,8 +159,7 @@ def main(argv=None):
     def forces(k_act=None):
         contact.interaction_forces(m if k_act is None else k_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax,
                                    sc.shear, sc.normal, sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt,
-                                   p["young"], p["poisson"], p["tensile_strength"], p["cohesion"], sc.tan_b,
-                                   sc.tan_c, p["softening"], sc.step, sc.n_bonds, sc.broken_mode,
+                                   sc.mat, sc.step, sc.n_bonds, sc.broken_mode,
                                    sc.broken_step, sc.force, sc.pen)
 
     t_force, _ = median_time(forces, R, restore)
@@ -186,7 +185,8 @@ def main(argv=None):
         for k, v in sphere_saved.items():
             sphere[k][...] = v
     t_leap, _ = median_time(lambda: leapfrog(n, sc.f, sc.t, sc.pos, sc.vel, sc.angvel, sc.mass, sc.inertia,
-                                             sc.fixed_z, sc.dt, p["damping"], sc.pos_ref, sc.disp2), R, restore_sph)
+                                             sc.fixed, sc.f_ext, sc.has_ext, sc.dt, p["damping"], sc.pos_ref,
+                                             sc.disp2), R, restore_sph)
     restore_sph()
     t_mark, _ = median_time(lambda: contact.mark_new_contacts(sc.cand_a, sc.cand_b, sc.cand_link, sc.state,
                                                               sc.pos, sc.radius, sc.flag), R)

@@ -60,7 +60,7 @@ def worker(spec_path, out_path):
     spec = json.loads(Path(spec_path).read_text())
     import numpy as np  # noqa: F401
     from jcfpm.io import read_packing
-    from jcfpm.loading import run_uniaxial
+    from jcfpm.scenes import run_test as run_uniaxial
     from jcfpm.params import validate_params
     t_imp = time.perf_counter() - t_start
     rss_imp = proc_status_mb("VmRSS")

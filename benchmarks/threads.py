@@ -22,7 +22,7 @@ WORKER = """
 import json, sys, numba
 from jcfpm.io import read_packing
 from jcfpm.params import validate_params
-from jcfpm.loading import run_uniaxial
+from jcfpm.scenes import run_test as run_uniaxial
 pos, rad, at = read_packing(sys.argv[1])
 res = run_uniaxial(pos, rad, validate_params(dict(threads=int(sys.argv[2]), max_strain=float(sys.argv[3]))), at)
 a = res["attrs"]

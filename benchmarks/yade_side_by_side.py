@@ -75,7 +75,7 @@ def worker(spec_path, out_path):
     base_rss = proc_status_mb("VmRSS")
     spec = json.loads(Path(spec_path).read_text())
     from jcfpm.io import read_packing
-    from jcfpm.loading import run_uniaxial
+    from jcfpm.scenes import run_test as run_uniaxial
     from jcfpm.params import validate_params
     import_rss = proc_status_mb("VmRSS")
     pos, rad, attrs = read_packing(spec["packing"])

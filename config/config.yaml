@@ -16,7 +16,7 @@ params:                    # simulation parameters of every run (names as in `jc
   gamma: 1.45              # interaction range coefficient [-] (Table 4.5)
   damping: 0.4             # Cundall local damping [-] (thesis 4.4.2); a model parameter: 0.2-0.6 moves the UCS -4.5 to +7.4 % (stability study)
   dt_safety: 0.8           # time step / P-wave time step [-] (Yade scripts); stability study: UCS -1.1 % against dt 0.1 (3 seeds), 1.5x below the first divergence (hexagonal at 1.2)
-  strain_rate: 0.5         # axial strain rate [1/s] (0.05 mm/ms, thesis 4.4.2); stability study: UCS +2.6 % against 0.05 /s (3 seeds), 1 /s: +8.4 %
+  strain_rate: null        # strain rate [1/s]; null: the scene's (uniaxial 0.5 = 0.05 mm/ms, thesis 4.4.2; stability study: UCS +2.6 % against 0.05 /s, 3 seeds; tension 0.05)
   stop_fraction: 0.5       # stop once the stress is below this fraction of the peak [-]
   max_strain: 0.01         # stop at this strain [-]
   max_steps: 2000000       # stop after this many steps
@@ -77,6 +77,11 @@ studies:
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
     vary: {fuzz: [0.0, 0.2, 0.4, 0.6]}                      # fuzz [-]
     seeds: 3               # seeds per variant
+  premise:                 # the thesis' premise (abstract, 3.2.2): UCS/UTS against gamma (jcfpm.premise)
+    description: compressive against tensile strength over the interaction range
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
+    vary: {scene: [uniaxial, tension], gamma: [1.2, 1.3, 1.4, 1.5, 1.6]}  # test scene x gamma [-]
+    seeds: 3               # seeds per variant (a seed's two tests share its packing)
 stability:                 # `snakemake -j2 stability` (also in `all`): speed against accuracy and stability map (issue 6)
   enabled: true            # run the stability study
   packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case

@@ -41,6 +41,9 @@ studies:
   fuzz:                    # Fig. 5.24
     packing: {method: random, radius: 1.0e-3}   # base packing
     vary: {fuzz: [0.0, 0.3]}                    # fuzz [-]
+  premise:                 # UCS/UTS against gamma (jcfpm.premise): compression and tension
+    packing: {method: random, radius: 1.0e-3}   # base packing
+    vary: {scene: [uniaxial, tension], gamma: [1.3, 1.45]}   # test scene x gamma [-]
 stability:                 # speed against accuracy and stability map (issue 6), small
   packing: {method: random, radius: 1.0e-3}   # the calibration case of this profile
   seed: 1                  # packing seed

@@ -17,15 +17,18 @@ from pathlib import Path
 import numba
 
 # Numba invalidates a cached function only when its own file changes, not when a kernel it
-# calls from another file does (engine.run_steps calls contact and integrate): a stale cache
-# then runs old physics.  Keying the cache folder on the sources of all kernel modules makes
-# any edit recompile everything.  A user's NUMBA_CACHE_DIR still wins.
-_KERNEL_SOURCES = ("_jit.py", "contact.py", "integrate.py", "engine.py", "packing.py")
+# calls from another file does (a law's run_steps calls the core's integrator): a stale cache
+# then runs old physics.  Keying the cache folder on the sources of every module of the
+# package that defines a kernel (found by "@njit", so a new law or scene is covered without a
+# list to keep) makes any edit recompile everything.  A user's NUMBA_CACHE_DIR still wins.
 if "NUMBA_CACHE_DIR" not in os.environ:
     _here = Path(__file__).resolve().parent
     _h = hashlib.sha256()
-    for _name in _KERNEL_SOURCES:
-        _h.update((_here / _name).read_bytes())
+    for _path in sorted(_here.rglob("*.py")):
+        _src = _path.read_bytes()
+        if b"@njit" in _src or _path.name == "_jit.py":
+            _h.update(str(_path.relative_to(_here)).encode())
+            _h.update(_src)
     numba.config.CACHE_DIR = str(_here / "__pycache__" / f"numba-{_h.hexdigest()[:16]}")
 
 if "NUMBA_THREADING_LAYER" not in os.environ and "NUMBA_THREADING_LAYER_PRIORITY" not in os.environ:

@@ -31,7 +31,7 @@ def check_packing(positions, radii, attrs, source):
     from scipy.spatial import cKDTree
 
     if len(radii) < 10:
-        raise InputError(f"packing {source}: {len(radii)} spheres; a uniaxial test needs at least 10")
+        raise InputError(f"packing {source}: {len(radii)} spheres; a test needs at least 10")
     pairs = cKDTree(positions).query_pairs(r=2.0 * float(radii.max()), output_type="ndarray")
     if len(pairs):
         i, j = pairs[:, 0], pairs[:, 1]
@@ -73,17 +73,19 @@ def fingerprint(positions, radii, params):
 
 def simulate(packing, params, out, progress=None, overwrite=True, resume=False, checkpoint_every_s=300.0,
              on_sample=None, log=print):
-    """Validate ``params``, read ``packing``, run the uniaxial test and write the run file ``out``.
+    """Validate ``params``, read ``packing``, run the test scene ``params['scene']`` and write the
+    run file ``out``.
 
     Everything is checked before the run starts.  Every ``checkpoint_every_s`` seconds
     the full state goes to ``out.checkpoint``; with ``resume`` a run continues from
     it (bit for bit) if it belongs to the same packing and parameters.  The checkpoint
     is removed once the run file is written.  Returns the run's attributes.
     """
-    from .loading import UniaxialTest
     from .params import validate_params
+    from .scenes import get_scene
 
     params = validate_params(params)
+    test_cls = get_scene(params["scene"])
     out = Path(out)
     if out.exists() and not overwrite:
         raise InputError(f"--out {out}: file exists (use --force to overwrite)")
@@ -99,12 +101,12 @@ def simulate(packing, params, out, progress=None, overwrite=True, resume=False, 
         if ck_fp != fp:
             raise InputError(f"{ck}: checkpoint of another packing or other parameters; "
                              "delete it or run without --resume")
-        test = UniaxialTest.from_checkpoint_state(arrays, scalars, params, ck_attrs)
+        test = test_cls.from_checkpoint_state(arrays, scalars, params, ck_attrs)
         log(f"resuming {out} from {ck} at step {test.sc.step}")
     elif resume:
         log(f"no checkpoint {ck}: starting from step 0")
     if test is None:
-        test = UniaxialTest(pos, rad, params, pattrs)
+        test = test_cls(pos, rad, params, pattrs)
 
     def save(t):
         arrays, scalars = t.checkpoint_state()

@@ -249,7 +249,7 @@ class Calibration:
 
     # -- one evaluation: every seed at one parameter set
     def evaluate(self, params, phase):
-        from .loading import run_uniaxial
+        from .scenes import run_test
 
         key = _eval_key(self.packings, params)
         rows = self._cached.get(key)
@@ -257,7 +257,7 @@ class Calibration:
         if rows is None:
             rows = []
             for i, (pos, rad, attrs) in enumerate(self.packings):
-                res = run_uniaxial(pos, rad, params, attrs)
+                res = run_test(pos, rad, params, attrs)
                 a, h = res["attrs"], res["history"]
                 self.log(f"  evaluation {len(self.evaluations) + 1}, seed {i + 1}/{len(self.packings)}: "
                          f"{a['status']}, UCS {a['ucs'] / 1e6:.3f} MPa at strain {a['strain_at_peak']:.5f} "

@@ -33,7 +33,7 @@ def cmd_pack(a):
 # ----------------------------------------------------------------------------- simulate
 def cmd_simulate(a):
     from .api import simulate
-    from .loading import ProgressPrinter
+    from .scenes.base import ProgressPrinter
     from .params import parse_assignments
 
     on_sample = None
@@ -45,26 +45,43 @@ def cmd_simulate(a):
         out = Path(a.out)
         vtk_dir = Path(a.vtk_dir) if a.vtk_dir else out.with_name(out.stem + "_vtk")
         on_sample = VtkWriter(vtk_dir, prefix=out.stem, every=a.vtk_every)
-    at = simulate(a.packing, parse_assignments(a.param), a.out,
+    params = parse_assignments(a.param)
+    if a.scene is not None:
+        if "scene" in params and params["scene"] != a.scene:
+            raise InputError(f"--scene {a.scene} and --param scene={params['scene']}: give one")
+        params["scene"] = a.scene
+    at = simulate(a.packing, params, a.out,
                   progress=None if a.quiet else ProgressPrinter(), overwrite=a.force or a.resume,
                   resume=a.resume, checkpoint_every_s=a.checkpoint_every, on_sample=on_sample)
     if on_sample is not None:
         print(f"ParaView: {on_sample.pvd('particles')} and {on_sample.pvd('cracks')} "
               f"({len(on_sample.frames['particles'])} frames)")
-    print(f"{a.out}: status {at['status']}, UCS {_fmt_mpa(at['ucs'])} at strain {at['strain_at_peak']:.5f}, "
+    print(f"{a.out}: {at['scene']} test, status {at['status']}, {peak_label(at)} {_fmt_mpa(at['peak_stress'])} "
+          f"at strain {at['strain_at_peak']:.5f}, "
           f"E {at['young_modulus'] / 1e9:.2f} GPa, {at['steps']} steps in {at['wall_time_s']:.1f} s "
           f"({at['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s)")
     return 0 if at["status"] in FINISHED else 3
 
 
+def peak_label(at):
+    """``UCS`` / ``UTS`` for a finished run; ``peak stress so far`` when it stopped before the post-peak drop."""
+    name = str(at.get("scene", "uniaxial"))
+    label = {"uniaxial": "UCS", "tension": "UTS"}.get(name, "peak stress")
+    if at.get("status") != "ok":
+        return f"peak stress so far (no post-peak drop: {at.get('status')})"
+    return label
+
+
 # ----------------------------------------------------------------------------- inspect
 def describe_run(run):
     at = run["attrs"]
+    peak = at.get("peak_stress", at.get("ucs"))
     bt, bs = int(at.get("broken_tensile", 0)), int(at.get("broken_shear", 0))
     nb = int(at.get("n_bonds_initial", 0))
     lines = [
         f"status               {at.get('status')}",
-        f"UCS                  {_fmt_mpa(at['ucs'])}",
+        f"scene                {at.get('scene', 'uniaxial')}",
+        f"{peak_label(at):<20s} {_fmt_mpa(peak)}",
         f"strain at peak       {at['strain_at_peak']:.5f}",
         f"Young's modulus      {at['young_modulus'] / 1e9:.3f} GPa (secant 10-50 % of peak)",
         f"spheres              {int(at['n_particles'])}",
@@ -82,7 +99,7 @@ def describe_run(run):
 def describe_packing(pos, rad, attrs, gamma):
     import numpy as np
 
-    from .scene import pairs_within
+    from .core.neighbours import pairs_within
 
     n = len(rad)
     nb = len(pairs_within(pos, rad, gamma))
@@ -201,10 +218,14 @@ def build_parser():
     s.set_defaults(func=cmd_pack)
 
     plist = "\n".join(f"  {k} [{v.unit}] default {v.default}: {v.description}" for k, v in PARAMS.items())
-    s = sub.add_parser("simulate", help="run a uniaxial compression test",
+    from .scenes import SCENES
+
+    s = sub.add_parser("simulate", help="run a test (uniaxial compression, direct tension)",
                        formatter_class=argparse.RawDescriptionHelpFormatter,
                        epilog="parameters (--param NAME=VALUE):\n" + plist)
     s.add_argument("--packing", required=True, help="packing: jcfpm HDF5 or Yade text (x y z r [clumpId])")
+    s.add_argument("--scene", choices=list(SCENES), default=None,
+                   help="test scene (default uniaxial; the same as --param scene=NAME)")
     s.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
     s.add_argument("--out", required=True, help="run file (HDF5)")
     s.add_argument("--force", action="store_true", help="overwrite an existing run file")

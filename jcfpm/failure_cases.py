@@ -334,7 +334,9 @@ def bond_rupture_strain(positions, radii, bond_ids, young, tensile_strength):
     ra, rb = np.asarray(radii, dtype=float)[ids[:, 0]], np.asarray(radii, dtype=float)[ids[:, 1]]
     d0 = np.linalg.norm(pos[ids[:, 1]] - pos[ids[:, 0]], axis=1)
     area = np.pi * np.minimum(ra, rb) ** 2
-    kn = 2.0 * young * ra * rb / (ra + rb)
+    from .laws.jcfpm import pair_stiffness
+
+    kn = pair_stiffness(ra, rb, float(young), 0.0)[0]
     return tensile_strength * area / (kn * d0)
 
 

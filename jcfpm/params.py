@@ -1,99 +1,37 @@
 """Simulation parameters: names, defaults, units, allowed ranges, and their validation.
 
-This table is the single source of truth: ``jcfpm simulate --param``, the Python API
-and the workflow config all validate through :func:`validate_params`.  Defaults are
-the thesis values (Table 4.4 with gamma = 1.45 of Table 4.5; loading of section
-4.4.2) and Yade's scene (NOTES.md).
+The table is merged from what each layer declares: the contact law's material
+(:data:`jcfpm.laws.jcfpm.PARAMS`), the numerics of the core
+(:data:`jcfpm.core.numerics.PARAMS`) and the loading of the test scenes
+(:data:`jcfpm.scenes.base.PARAMS`).  ``jcfpm simulate --param``, the Python API and the
+workflow config all validate through :func:`validate_params`.  Defaults are the thesis
+values (Table 4.4 with gamma = 1.45 of Table 4.5; loading of section 4.4.2) and Yade's
+scene (NOTES.md).
 """
 from __future__ import annotations
 
+import difflib
 import math
-from dataclasses import dataclass
 
+from .core.numerics import PARAMS as NUMERIC_PARAMS
 from .io import InputError
+from .laws import LAWS
+from .laws.jcfpm import PARAMS as LAW_PARAMS
+from .paramtable import Param, coerce
+from .scenes import PARAMS as SCENE_PARAMS
+from .scenes import get_scene
+
+#: every parameter: material (the law's), numerics, loading (the scenes'), then the law's name
+PARAMS = {**LAW_PARAMS, **NUMERIC_PARAMS, **SCENE_PARAMS,
+          "law": Param("jcfpm", str, "-", "contact law", choices=tuple(LAWS))}
+GROUPS = {"material": tuple(LAW_PARAMS), "numerics": tuple(NUMERIC_PARAMS),
+          "loading": tuple(SCENE_PARAMS) + ("law",)}
 
 
-@dataclass(frozen=True)
-class Param:
-    default: object
-    kind: type
-    unit: str
-    description: str
-    lo: float | None = None         # lower bound
-    lo_open: bool = False           # True: value must be > lo, else >= lo
-    hi: float | None = None         # upper bound
-    hi_open: bool = False           # True: value must be < hi, else <= hi
-
-    def range_text(self):
-        if self.kind is bool:
-            return "true or false"
-        parts = []
-        if self.lo is not None:
-            parts.append(("> " if self.lo_open else "≥ ") + f"{self.lo:g}")
-        if self.hi is not None:
-            parts.append(("< " if self.hi_open else "≤ ") + f"{self.hi:g}")
-        return " and ".join(parts) if parts else "any value"
-
-
-PARAMS = {
-    # material (radius-independent), thesis Table 4.4
-    "young": Param(17e9, float, "Pa", "Young's modulus E of the particles", 0.0, True),
-    "poisson": Param(0.15, float, "-", "Poisson's ratio nu (acts as ks/kn)", 0.0, True, 1.0, False),
-    "density": Param(2400.0, float, "kg/m^3", "particle density rho", 0.0, True),
-    "tensile_strength": Param(3.163e6, float, "Pa", "bond tensile strength t (eq. 3.10)", 0.0, False),
-    "cohesion": Param(9e6, float, "Pa", "bond cohesion c (eq. 3.13)", 0.0, False),
-    "friction_deg": Param(34.25, float, "deg", "local (bond) friction angle phi_b", 0.0, False, 90.0, True),
-    "residual_friction_deg": Param(None, float, "deg",
-                                   "residual friction angle phi_c after rupture (eq. 3.14); default = friction_deg",
-                                   0.0, False, 90.0, True),
-    "softening": Param(1.0, float, "-",
-                       "tensile softening factor zeta (eq. 3.11): rupture opening / elastic-limit opening; 1 = Yade",
-                       1.0, False),
-    # model
-    "gamma": Param(1.45, float, "-", "interaction range coefficient: bond if distance <= gamma (Ra+Rb)", 1.0, False, 3.0, False),
-    "damping": Param(0.4, float, "-", "Cundall local non-viscous damping", 0.0, False, 1.0, True),
-    "dt_safety": Param(0.8, float, "-", "time step = dt_safety * min R sqrt(rho/E)", 0.0, True, 2.0, False),
-    "strain_rate": Param(0.5, float, "1/s", "axial strain rate (total platen speed / initial length)", 0.0, True, 1000.0, False),
-    "stop_fraction": Param(0.5, float, "-", "stop once the stress falls below this fraction of the peak", 0.0, False, 1.0, True),
-    "max_strain": Param(0.01, float, "-", "stop at this axial strain", 0.0, True, 0.5, False),
-    "max_steps": Param(2_000_000, int, "-", "stop after this many steps", 1, False, 2_000_000_000, False),
-    "record_every": Param(100, int, "steps", "history sampling interval", 1, False),
-    "verlet_margin": Param(0.1, float, "R_min", "neighbour-list margin, in units of the smallest radius", 0.0, True, 10.0, False),
-    "yade_compat": Param(False, bool, "-", "use Yade's stress area (approxSectionArea) and gauge length L0"),
-    "threads": Param(0, int, "-", "numba threads (0 = all cores, or 1 below 5000 spheres)", 0, False, 1024, False),
-}
-
-
-def _coerce(name, p, value):
-    if isinstance(value, str):
-        s = value.strip()
-        if p.kind is bool:
-            low = s.lower()
-            if low in ("1", "true", "yes", "on"):
-                return True
-            if low in ("0", "false", "no", "off"):
-                return False
-            raise InputError(f"{name} = {value!r}: must be true or false")
-        try:
-            x = float(s)
-        except ValueError:
-            raise InputError(f"{name} = {value!r}: not a number ({p.description} [{p.unit}])") from None
-        if p.kind is int:
-            if not x.is_integer():
-                raise InputError(f"{name} = {s}: must be an integer")
-            return int(x)
-        return x
-    if p.kind is bool:
-        if isinstance(value, bool):
-            return value
-        raise InputError(f"{name} = {value!r}: must be true or false")
-    if isinstance(value, bool):
-        raise InputError(f"{name} = {value!r}: must be a number, not a boolean")
-    if p.kind is int:
-        if isinstance(value, float) and not value.is_integer():
-            raise InputError(f"{name} = {value!r}: must be an integer")
-        return int(value)
-    return float(value)
+def suggest(name, names):
+    """`` (did you mean 'gamma'?)`` for a misspelt name, else ''."""
+    close = difflib.get_close_matches(name, list(names), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def validate_params(values=None):
@@ -105,15 +43,16 @@ def validate_params(values=None):
     values = dict(values or {})
     unknown = sorted(set(values) - set(PARAMS))
     if unknown:
-        raise InputError(f"unknown parameter(s) {', '.join(unknown)}; allowed: {', '.join(PARAMS)}")
+        hint = "".join(suggest(u, PARAMS) for u in unknown[:1])
+        raise InputError(f"unknown parameter(s) {', '.join(unknown)}{hint}; allowed: {', '.join(PARAMS)}")
     out = {}
     for name, p in PARAMS.items():
         v = values.get(name, p.default)
         if v is None:
             out[name] = None
             continue
-        v = _coerce(name, p, v)
-        if p.kind is not bool:
+        v = coerce(name, p, v)
+        if p.kind not in (bool, str):
             if not math.isfinite(v):
                 raise InputError(f"{name} = {v}: must be finite")
             bad = ((p.lo is not None and (v <= p.lo if p.lo_open else v < p.lo))
@@ -123,6 +62,8 @@ def validate_params(values=None):
         out[name] = v
     if out["residual_friction_deg"] is None:
         out["residual_friction_deg"] = out["friction_deg"]
+    if out["strain_rate"] is None:
+        out["strain_rate"] = get_scene(out["scene"]).DEFAULT_STRAIN_RATE
     return out
 
 
@@ -144,6 +85,8 @@ def json_schema():
     for name, p in PARAMS.items():
         if p.kind is bool:
             s = {"type": "boolean"}
+        elif p.kind is str:
+            s = {"type": "string", "enum": list(p.choices)}
         elif p.kind is int:
             s = {"type": "integer"}
         else:

@@ -5,7 +5,8 @@
 - group ``runs``: one 1-D dataset per column, equal length, one row per (study, variant,
   seed); columns ``study``, ``variant``, ``seed``, ``run`` (curve name), ``file``,
   ``method``, ``radius`` [m], ``fuzz`` [-], every simulation parameter, and the results
-  ``ucs`` [Pa], ``strain_at_peak`` [-], ``young_modulus`` [Pa], ``n_particles``,
+  ``scene``, ``peak_stress`` [Pa] (the scene's strength: ``ucs`` of compression, ``uts`` [Pa] of
+  tension), ``strain_at_peak`` [-], ``young_modulus`` [Pa], ``n_particles``,
   ``n_bonds_initial``, ``coordination``, ``broken_tensile``, ``broken_shear``, ``steps``,
   ``dt`` [s], ``wall_time_s`` [s], ``particle_steps_per_s``, ``status``;
 - group ``curves/<run>``: the ``history`` datasets of each unique run file, with its
@@ -24,7 +25,7 @@ import pandas as pd
 from .io import FINISHED, _read_attrs, atomic_path, read_run
 from .params import PARAMS
 
-RESULT_KEYS = ("ucs", "strain_at_peak", "young_modulus", "n_particles", "n_bonds_initial", "coordination",
+RESULT_KEYS = ("scene", "peak_stress", "ucs", "uts", "strain_at_peak", "young_modulus", "n_particles", "n_bonds_initial", "coordination",
                "broken_tensile", "broken_shear", "steps", "dt", "wall_time_s", "particle_steps_per_s", "status",
                "packing_solid_fraction")
 
@@ -106,6 +107,10 @@ def study_table(df, study):
            "young_gpa": ["mean", "std"], "n_bonds_initial": "mean", "coordination": "mean",
            "broken_tensile": "mean", "broken_shear": "mean", "n_particles": "mean", "wall_time_s": "mean",
            "seed": "count"}
+    if "scene" in d and (d.scene.fillna("uniaxial") != "uniaxial").any():
+        # other scenes than compression: their strength (uts, ...) is peak_stress; ucs is NaN there
+        d["peak_mpa"] = d.peak_stress / 1e6
+        agg = {"peak_mpa": ["mean", "std"], **agg}
     t = d[ok].groupby("variant", sort=False).agg(agg)
     t.columns = ["_".join(c) if c[1] not in ("mean",) else c[0] for c in t.columns]
     t = t.rename(columns={"seed_count": "n_seeds"})

@@ -34,3 +34,18 @@ FINDINGS = {
     "fuzz": "UCS and strain to failure decrease with fuzz, except at fuzz 0.2 (Fig. 5.24)",
     "size": "UCS increases as the radius decreases, strain to failure barely changes (section 5.2)",
 }
+
+#: Concrete references for the ratio of compressive to tensile strength (the thesis' premise,
+#: abstract and section 3.2.2), evaluated at the experiment's UCS fc = 13.72 MPa:
+#: - Eurocode 2 (EN 1992-1-1, Table 3.1) mean axial (direct) tensile strength
+#:   fctm = 0.30 fck^(2/3) [MPa] (fck in MPa); direct tension is commonly 7-11 % of the
+#:   compressive strength (ratio 9-14);
+#: - ACI 318 modulus of rupture fr = 0.62 sqrt(fc) [MPa]: a flexural strength, so an upper
+#:   bound on the direct one (a lower bound on the ratio).
+CONCRETE_TENSION = {
+    "ec2_fctm": {"label": "Eurocode 2 mean direct tensile strength fctm = 0.30 fck^(2/3)",
+                 "formula": lambda fc_mpa: 0.30 * fc_mpa ** (2.0 / 3.0)},
+    "aci_fr": {"label": "ACI 318 modulus of rupture fr = 0.62 sqrt(fc) (flexural: upper bound on direct)",
+               "formula": lambda fc_mpa: 0.62 * fc_mpa ** 0.5},
+}
+DIRECT_TENSION_FRACTION = (0.07, 0.11)  # direct tensile / compressive strength of concrete, common range [-]

@@ -1,7 +1,7 @@
 """ParaView output (VTK XML, written with meshio): spheres and broken bonds as time series.
 
 :class:`VtkWriter` is an ``on_sample(test)`` callback for
-:meth:`jcfpm.loading.UniaxialTest.run` and :func:`jcfpm.api.simulate`.  At the first
+:meth:`jcfpm.scenes.base.LoadTest.run` and :func:`jcfpm.api.simulate`.  At the first
 history sample, at the first sample at or past each multiple of ``every`` steps and at the
 last sample, it writes two files in ``outdir``:
 
@@ -93,7 +93,7 @@ def sphere_fields(test, ref_pos):
 
 def crack_fields(test):
     """Points at the contact of every broken bond and their point data: ``(points (m,3) [m], dict)``."""
-    from .loading import _strain_at_steps
+    from .scenes.base import strain_at_steps as _strain_at_steps
 
     sc = test.sc
     k = np.flatnonzero(sc.broken_mode != 0)

@@ -9,7 +9,7 @@ import numba
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-REFERENCE = ROOT.parent / "shared" / "reference" / "yade"
+REFERENCE = ROOT / "tests" / "data" / "yade"  # the Yade reference files the tests need (README there)
 
 
 def copy_workflow(dest):

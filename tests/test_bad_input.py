@@ -88,7 +88,7 @@ def _bad_packings(tmp):
     cases.append((p, "lies outside the cylinder specimen"))
     p = tmp / "few.txt"
     p.write_text("0 0 0 0.001\n0.003 0 0 0.001\n")
-    cases.append((p, "2 spheres; a uniaxial test needs at least 10"))
+    cases.append((p, "2 spheres; a test needs at least 10"))
     p = tmp / "truncated.h5"
     write_packing(p, pos, rad, {})
     data = p.read_bytes()

@@ -15,7 +15,7 @@ from jcfpm import io
 from jcfpm.api import pack
 from jcfpm.calibrate import Calibration, calibrate, curve_misfit, read_curve_csv, workflow_cases
 from jcfpm.io import InputError
-from jcfpm.loading import run_uniaxial
+from jcfpm.scenes import run_test as run_uniaxial
 from jcfpm.params import validate_params
 
 FREE = {"cohesion": None, "tensile_strength": None, "young": None}

@@ -56,7 +56,7 @@ def test_killed_run_resumes_bitwise(tmp_path, reference_dir):
 
 def test_resume_refuses_a_checkpoint_of_other_parameters(tmp_path, reference_dir):
     from jcfpm.io import InputError
-    from jcfpm.loading import UniaxialTest
+    from jcfpm.scenes.uniaxial import UniaxialCompression as UniaxialTest
     from jcfpm.io import read_packing, write_checkpoint
     from jcfpm.params import validate_params
     from jcfpm.api import fingerprint

@@ -41,6 +41,21 @@ def test_every_table_and_figure_exists_and_holds_numbers(quick):
     assert not list(res.rglob(".*.part-*"))
 
 
+def test_premise_study_compares_compression_with_tension(quick):
+    import json
+
+    res = quick / "results"
+    rows = list(csv.DictReader(open(res / "tables" / "premise.csv")))
+    assert [float(r["gamma"]) for r in rows] == [1.3, 1.45]
+    for r in rows:
+        assert float(r["ucs_mpa"]) > float(r["uts_mpa"]) > 0  # compression is the stronger test
+        assert float(r["ratio"]) == pytest.approx(float(r["ucs_mpa"]) / float(r["uts_mpa"]), rel=1e-5)
+    ans = json.loads((res / "premise" / "summary.json").read_text())
+    assert ans["references"]["ec2_fctm"]["ratio"] == pytest.approx(7.98, abs=0.01)
+    assert "UCS/UTS" in (res / "premise" / "report.md").read_text()
+    assert (res / "figures" / "premise_ratio.png").stat().st_size > 5000
+
+
 def test_stability_outputs_exist_and_the_diverged_cell_is_recorded(quick):
     res = quick / "results"
     rows = list(csv.DictReader(open(res / "stability" / "summary.csv")))
@@ -69,8 +84,11 @@ def test_summary_is_readable_with_the_documented_helper(quick):
     from jcfpm.results import load_curve, load_runs
 
     df = load_runs(quick / "results" / "summary.h5")
-    assert set(df.study) == {"calibration", "size", "gamma", "cohesion", "packing", "fuzz"}
-    assert (df.ucs > 0).all() and (df.status == "ok").sum() >= len(df) // 2
+    assert set(df.study) == {"calibration", "size", "gamma", "cohesion", "packing", "fuzz", "premise"}
+    comp = df[df.scene == "uniaxial"]
+    assert (comp.ucs > 0).all() and (df.status == "ok").sum() >= len(df) // 2
+    tens = df[df.scene == "tension"]
+    assert len(tens) == 2 and (tens.uts > 0).all() and (tens.peak_stress == tens.uts).all() and tens.ucs.isna().all()
     curve, attrs = load_curve(quick / "results" / "summary.h5", df.run.iloc[0])
     assert {"strain", "stress", "broken_tensile"} <= set(curve.columns) and attrs["ucs"] == df.ucs.iloc[0]
     with h5py.File(quick / "results" / "summary.h5") as f:

@@ -11,13 +11,19 @@ are added serially in index order.
 Integration (Yade's NewtonIntegrator, leapfrog): per component
 ``a = F/m``, ``a <- a (1 - lambda sign(a (v + dt a / 2)))`` (Cundall's local
 non-viscous damping, ``lambda`` = damping, sign(0) = 0), ``v += dt a``, ``x += dt v``;
-the same on torques with ``I = 0.4 m R^2``.  Spheres with ``fixed_z`` set have their
-axial (z) acceleration blocked: their z velocity stays as imposed.
+the same on torques with ``I = 0.4 m R^2``.
+
+Boundary conditions are data, set by the test scene (:mod:`jcfpm.scenes`):
+``fixed`` (n, 6) uint8 blocks the acceleration of a degree of freedom (columns x, y, z
+translation, then x, y, z rotation), so its velocity stays as the scene imposed it (a
+platen moving at a set speed, a wall at rest); ``f_ext`` (n, 3) [N] is added to the
+contact forces of every sphere when ``has_ext`` is set (a confining pressure, a
+prescribed platen force).
 """
 import numpy as np
 from numba import njit, prange
 
-from ._jit import JIT_FLAGS, PAR_FLAGS
+from .._jit import JIT_FLAGS, PAR_FLAGS
 
 
 @njit(**JIT_FLAGS)
@@ -137,21 +143,23 @@ def damped_acceleration(f, m, v, dt, damping):
 
 
 @njit(**PAR_FLAGS)
-def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed_z, dt, damping, pos_ref, disp2):
+def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref, disp2):
     """One leapfrog step of every sphere; ``disp2[i]`` = squared displacement since
     ``pos_ref``.  Returns the largest ``disp2``."""
     mx = 0.0
     for i in prange(n):
         m = mass[i]
         for c in range(3):
-            if c == 2 and fixed_z[i]:
-                pass
-            else:
-                vel[i, c] += dt * damped_acceleration(f[i, c], m, vel[i, c], dt, damping)
+            if fixed[i, c] == 0:
+                fc = f[i, c]
+                if has_ext:
+                    fc += f_ext[i, c]
+                vel[i, c] += dt * damped_acceleration(fc, m, vel[i, c], dt, damping)
             pos[i, c] += dt * vel[i, c]
         ii = inertia[i]
         for c in range(3):
-            angvel[i, c] += dt * damped_acceleration(t[i, c], ii, angvel[i, c], dt, damping)
+            if fixed[i, 3 + c] == 0:
+                angvel[i, c] += dt * damped_acceleration(t[i, c], ii, angvel[i, c], dt, damping)
         ddx = pos[i, 0] - pos_ref[i, 0]
         ddy = pos[i, 1] - pos_ref[i, 1]
         ddz = pos[i, 2] - pos_ref[i, 2]

@@ -1,4 +1,4 @@
-"""JCFPM contact law: numba kernels only (no config, files or prints).
+"""The JCFPM contact law: its parameters, its pair stiffness (once), its kernels and its step loop.
 
 The Jointed Cohesive Frictional Particle Model (Scholtès & Donzé 2012, 2013), as the
 thesis states it (chapter 3.2.2) and as Yade 2023.02a's
@@ -20,46 +20,94 @@ interaction between spheres a and b (normal ``n`` from a to b):
   Yade's anti-ratcheting factor ``alpha = (Ra+Rb)/|xb-xa|``;
 - Mohr-Coulomb (eq. 3.13): ``Fs_max = fs_max + Fn tan(phi)`` with ``fs_max = c A``; above
   it ``Fs`` is scaled back to ``Fs_max``; a bond that does this breaks in shear and
-  becomes frictional (``fs_max = fn_max = 0``, ``tan(phi) -> tan(phi_c)``, eq. 3.14), or
-  is erased if ``D < 0``;
+  becomes frictional (``fs_max = fn_max = 0``), or is erased if ``D < 0``.  Its friction
+  afterwards: by default ``tan(phi) -> tan(phi_c)`` (eq. 3.14); with ``yade_compat`` it
+  keeps ``tan(phi_b)`` (state ``SHEARED``), as Yade does, which fixes ``tan(phi)`` when an
+  interaction is created, so ``phi_c`` applies only to contacts made later;
 - a frictional (broken or never bonded) contact is erased as soon as ``D < 0``;
 - force on b ``f = Fn n + Fs``, on a ``-f``; torque on body k ``(Rk - pen/2) n x (-f)``.
 
 One material (the thesis' case): stiffness, strengths and friction are derived from
-the radii and the interaction state in the kernel, not stored per interaction.
+the radii and the interaction state in the kernel, not stored per interaction.  The
+material enters every kernel as one tuple, :func:`material`.
 
-Interaction ``state``: 0 erased, 1 cohesive bond, 2 frictional contact.
+Interaction ``state``: 0 erased, 1 cohesive bond, 2 frictional contact (``tan(phi_c)``),
+3 frictional contact of a bond broken in shear that keeps ``tan(phi_b)`` (``yade_compat``).
+
+This module is the law's whole contract with the core (:mod:`jcfpm.laws` lists it):
+``PARAMS`` (the parameters it declares), ``INTER_ARRAYS`` (its per-interaction arrays),
+``make_bonds`` (interactions at step 0), ``advance`` / ``compute_forces`` (its compiled
+step loop over the core's reduction and integrator), ``elastic_energy``, ``broken_counts``.
+Numba caches a compiled loop only when the force kernel is a global of its module
+(a loop that takes the kernel as an argument or a closure misses the cache at every
+start, measured with numba 0.61-0.68), so each law compiles its own 20-line step loop,
+:func:`run_steps`.
 """
+import math
+
 import numpy as np
 from numba import njit, prange
 
-from ._jit import JIT_FLAGS, PAR_FLAGS
+from .._jit import JIT_FLAGS, PAR_FLAGS
+from ..core.integrate import add_tail_forces, gather_forces, leapfrog
+from ..paramtable import Param
+
+NAME = "jcfpm"
 
 DEAD = 0
 BONDED = 1
 FRICTIONAL = 2
+SHEARED = 3
 
 MODE_NONE = 0
 MODE_TENSILE = 1
 MODE_SHEAR = 2
 
 
-@njit(**JIT_FLAGS)
-def pair_stiffness(ra, rb, young_a, young_b, poisson_a, poisson_b):
-    """kn, ks [N/m] of a pair (thesis eq. 4.4-4.5; Yade Ip2_JCFpmMat_JCFpmMat_JCFpmPhys)."""
-    ea = young_a * ra
-    eb = young_b * rb
-    kn = 2.0 * ea * eb / (ea + eb)
-    sa = ea * poisson_a
-    sb = eb * poisson_b
-    ks = 2.0 * sa * sb / (sa + sb)
-    return kn, ks
+#: the law's parameters (thesis Table 4.4, gamma of Table 4.5); merged with the numerics and
+#: the scenes' parameters in :data:`jcfpm.params.PARAMS`
+PARAMS = {
+    "young": Param(17e9, float, "Pa", "Young's modulus E of the particles", 0.0, True),
+    "poisson": Param(0.15, float, "-", "Poisson's ratio nu (acts as ks/kn)", 0.0, True, 1.0, False),
+    "density": Param(2400.0, float, "kg/m^3", "particle density rho", 0.0, True),
+    "tensile_strength": Param(3.163e6, float, "Pa", "bond tensile strength t (eq. 3.10)", 0.0, False),
+    "cohesion": Param(9e6, float, "Pa", "bond cohesion c (eq. 3.13)", 0.0, False),
+    "friction_deg": Param(34.25, float, "deg", "local (bond) friction angle phi_b", 0.0, False, 90.0, True),
+    "residual_friction_deg": Param(None, float, "deg",
+                                   "residual friction angle phi_c after rupture (eq. 3.14); default = friction_deg",
+                                   0.0, False, 90.0, True),
+    "softening": Param(1.0, float, "-",
+                       "tensile softening factor zeta (eq. 3.11): rupture opening / elastic-limit opening; 1 = Yade",
+                       1.0, False),
+    "gamma": Param(1.45, float, "-", "interaction range coefficient: bond if distance <= gamma (Ra+Rb)",
+                   1.0, False, 3.0, False),
+}
 
 
 @njit(**JIT_FLAGS)
-def elastic_energy(n_act, ia, ib, state, init_d, shear, pos, radius, young, poisson):
+def pair_stiffness(ra, rb, young, poisson):
+    """kn, ks [N/m] of a pair of one material (thesis eq. 4.4-4.5; Yade
+    Ip2_JCFpmMat_JCFpmMat_JCFpmPhys): ``kn = 2 E Ra Rb / (Ra + Rb)``, ``ks = nu kn``.
+    Scalars or arrays [m], E [Pa], nu [-].  The one place this formula is written."""
+    kn = 2.0 * young * ra * rb / (ra + rb)
+    return kn, poisson * kn
+
+
+def material(params):
+    """The material tuple every kernel takes: (E [Pa], nu [-], t [Pa], c [Pa], tan(phi_b),
+    tan(phi_c), zeta [-], 1.0 if a shear-broken bond keeps tan(phi_b) (``yade_compat``) else 0.0)."""
+    return (float(params["young"]), float(params["poisson"]), float(params["tensile_strength"]),
+            float(params["cohesion"]), math.tan(math.radians(params["friction_deg"])),
+            math.tan(math.radians(params["residual_friction_deg"])), float(params["softening"]),
+            1.0 if params.get("yade_compat") else 0.0)
+
+
+@njit(**JIT_FLAGS)
+def elastic_energy_kernel(n_act, ia, ib, state, init_d, shear, pos, radius, mat):
     """Elastic energy [J] stored in the live interactions ``0..n_act-1``: ``1/2 kn D^2`` (eq. 3.8)
     plus ``1/2 |Fs|^2 / ks`` (eq. 3.12), kn and ks of eq. 4.4-4.5; summed in interaction order."""
+    young = mat[0]
+    poisson = mat[1]
     e = 0.0
     for k in range(n_act):
         if state[k] == DEAD:
@@ -70,7 +118,7 @@ def elastic_energy(n_act, ia, ib, state, init_d, shear, pos, radius, young, pois
         dy = pos[b, 1] - pos[a, 1]
         dz = pos[b, 2] - pos[a, 2]
         d = radius[a] + radius[b] - np.sqrt(dx * dx + dy * dy + dz * dz) - init_d[k]
-        kn, ks = pair_stiffness(radius[a], radius[b], young, young, poisson, poisson)
+        kn, ks = pair_stiffness(radius[a], radius[b], young, poisson)
         e += 0.5 * kn * d * d + 0.5 * (shear[k, 0] ** 2 + shear[k, 1] ** 2 + shear[k, 2] ** 2) / ks
     return e
 
@@ -85,8 +133,7 @@ def _zero(force, pen_out, k):
 
 @njit(**PAR_FLAGS)
 def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
-                       radius, dt, young, poisson, t_strength, cohesion, tan_b, tan_c,
-                       zeta, step, n_bonds, broken_mode, broken_step, force, pen_out):
+                       radius, dt, mat, step, n_bonds, broken_mode, broken_step, force, pen_out):
     """Evaluate the JCFPM law on interactions ``0..n_act-1`` (one step).
 
     One material: ``kn``, ``ks`` (eq. 4.4-4.5), ``fn_max = t A``, ``fs_max = c A`` and
@@ -97,8 +144,10 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     ``k < n_bonds``) and writes its force on b, ``force`` (m,3) [N], and the
     penetration ``pen_out`` [m] (lever arm of sphere i: ``R_i - pen/2``).  Each
     iteration touches only its own interaction: no shared writes, so the result does
-    not depend on thread scheduling.
+    not depend on thread scheduling.  ``mat``: :func:`material`.
     """
+    young, poisson, t_strength, cohesion, tan_b, tan_c, zeta, keep_phi_b = mat
+    sheared = SHEARED if keep_phi_b != 0.0 else FRICTIONAL
     for k in prange(n_act):
         st = state[k]
         if st == DEAD:
@@ -117,7 +166,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
         nz = dz * inv
         pen = ra + rb - dist
         d = pen - init_d[k]
-        knk = 2.0 * young * ra * rb / (ra + rb)
+        knk, ksk = pair_stiffness(ra, rb, young, poisson)
         if st == BONDED:
             rmin = min(ra, rb)
             area = np.pi * rmin * rmin
@@ -127,7 +176,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
         else:
             fn_max = 0.0
             fs_max = 0.0
-            tan_phi = tan_c
+            tan_phi = tan_b if st == SHEARED else tan_c
         if d < 0.0:
             if st != BONDED:
                 state[k] = DEAD
@@ -196,7 +245,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
         rvy = alpha * (vel[b, 1] - vel[a, 1]) - (qz * nx - qx * nz)
         rvz = alpha * (vel[b, 2] - vel[a, 2]) - (qx * ny - qy * nx)
         rn = rvx * nx + rvy * ny + rvz * nz
-        ksdt = poisson * knk * dt
+        ksdt = ksk * dt
         sx -= ksdt * (rvx - rn * nx)
         sy -= ksdt * (rvy - rn * ny)
         sz -= ksdt * (rvz - rn * nz)
@@ -224,7 +273,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                     state[k] = DEAD
                     _zero(force, pen_out, k)
                     continue
-                state[k] = FRICTIONAL
+                state[k] = sheared
 
         shear[k, 0] = sx
         shear[k, 1] = sy
@@ -302,3 +351,110 @@ def append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
         normal[k, 1] = dy / dist
         normal[k, 2] = dz / dist
     return n_act
+
+
+# ----------------------------------------------------------------------------- step loop
+#: return codes of :func:`run_steps`
+DONE = 0
+REBUILD = 1
+GROW = 2
+
+
+@njit(**JIT_FLAGS)
+def run_steps(n_steps, step0, n_act, n_bonds, n_csr,
+              ia, ib, state, init_d, dmax, shear, normal, force, pen,
+              broken_mode, broken_step, ptr, ent, cand_a, cand_b, cand_link, flag,
+              pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref, disp2,
+              dt, damping, mat, rebuild_disp2):
+    """Advance ``n_steps`` steps from step number ``step0`` without returning to Python.
+
+    One step, in Yade's engine order: detect new contacts -> law on every interaction ->
+    sum forces on spheres (core reduction) -> leapfrog with damping and the scene's
+    boundary (core integrator).  Returns ``(steps_done, code, n_act)``: ``DONE`` when the
+    steps are done, ``REBUILD`` when a sphere has moved more than half the Verlet margin
+    since the last neighbour-list build (after finishing that step), ``GROW`` when the
+    interaction arrays are full (before the step, which is then redone).
+    """
+    n = pos.shape[0]
+    for s in range(n_steps):
+        n_new = mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag)
+        if n_new > 0:
+            r = append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
+                                    init_d, dmax, shear, normal, pos, radius)
+            if r < 0:
+                return s, GROW, n_act
+            n_act = r
+        interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
+                           radius, dt, mat, step0 + s, n_bonds, broken_mode, broken_step, force, pen)
+        gather_forces(n, ptr, ent, force, normal, pen, radius, f, t)
+        if n_act > n_csr:
+            add_tail_forces(n_csr, n_act, ia, ib, force, normal, pen, radius, f, t)
+        mx = leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping,
+                      pos_ref, disp2)
+        if mx > rebuild_disp2:
+            return s + 1, REBUILD, n_act
+    return n_steps, DONE, n_act
+
+
+# ----------------------------------------------------------------------------- the core's view
+#: per-interaction arrays: name -> (trailing shape, dtype); ``ia``, ``ib``, ``state``,
+#: ``normal``, ``force`` and ``pen`` are the ones every law has (the core reads them)
+INTER_ARRAYS = {"ia": ((), np.int32), "ib": ((), np.int32), "state": ((), np.int8),
+                "init_d": ((), np.float64), "dmax": ((), np.float64), "pen": ((), np.float64),
+                "shear": ((3,), np.float64), "normal": ((3,), np.float64), "force": ((3,), np.float64)}
+
+
+def bond_range(params):
+    """Bonds join pairs within ``gamma (Ra + Rb)`` at step 0 (thesis eq. 4.3) [-]."""
+    return params["gamma"]
+
+
+def make_bonds(sc, pairs):
+    """Fill the first ``len(pairs)`` interaction slots of scene ``sc`` with stress-free bonds
+    (``init_d`` = penetration at creation, negative across a gap)."""
+    nb = len(pairs)
+    sc.ia[:nb] = pairs[:, 0]
+    sc.ib[:nb] = pairs[:, 1]
+    sc.state[:nb] = BONDED
+    chunk = 1 << 18  # temporaries in chunks: the peak memory is the arrays themselves
+    for s in range(0, nb, chunk):
+        e = min(s + chunk, nb)
+        a, b = sc.ia[s:e], sc.ib[s:e]
+        dvec = sc.pos[b] - sc.pos[a]
+        dist = np.sqrt(np.sum(dvec ** 2, axis=1))
+        sc.init_d[s:e] = sc.radius[a] + sc.radius[b] - dist
+        sc.normal[s:e] = dvec / dist[:, None]
+
+
+def advance(sc, n_steps, damping):
+    """One call of :func:`run_steps` on scene ``sc``: ``(steps_done, code, n_act)``."""
+    return run_steps(n_steps, sc.step, sc.n_act, sc.n_bonds, sc.n_csr,
+                     sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
+                     sc.force, sc.pen, sc.broken_mode, sc.broken_step, sc.ptr, sc.ent,
+                     sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
+                     sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia,
+                     sc.fixed, sc.f_ext, sc.has_ext, sc.f, sc.t, sc.pos_ref, sc.disp2,
+                     sc.dt, damping, sc.mat, (0.5 * sc.margin) ** 2)
+
+
+def compute_forces(sc, step=0):
+    """The law on every interaction of ``sc`` and the sphere sums ``f``, ``t``, without moving
+    anything (updates the interactions' own state)."""
+    interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
+                       sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
+                       sc.broken_mode, sc.broken_step, sc.force, sc.pen)
+    gather_forces(sc.n, sc.ptr, sc.ent, sc.force, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
+    if sc.n_act > sc.n_csr:
+        add_tail_forces(sc.n_csr, sc.n_act, sc.ia, sc.ib, sc.force, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
+
+
+def elastic_energy(sc):
+    """Elastic energy stored in the live interactions of ``sc``, normal + shear [J]."""
+    return float(elastic_energy_kernel(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.shear, sc.pos,
+                                       sc.radius, sc.mat))
+
+
+def broken_counts(sc):
+    """(tensile, shear) ruptures of the step-0 bonds so far."""
+    bm = sc.broken_mode
+    return int(np.count_nonzero(bm == MODE_TENSILE)), int(np.count_nonzero(bm == MODE_SHEAR))

@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from jcfpm import integrate
+from jcfpm.core import integrate
 from jcfpm.params import validate_params
-from jcfpm.scene import Scene
+from jcfpm.core.state import Scene
 
 R = 1.25e-3
 
@@ -32,9 +32,11 @@ def test_leapfrog_step_and_blocked_axial_dof():
     w = np.zeros((n, 3))
     mass = np.array([2.0, 2.0])
     inertia = np.array([0.1, 0.1])
-    fixed = np.array([0, 1], dtype=np.uint8)
+    fixed = np.zeros((n, 6), dtype=np.uint8)
+    fixed[1, 2] = 1  # sphere 1: axial translation imposed
     dt, lam = 1e-2, 0.0
-    mx = integrate.leapfrog(n, f, t, pos, vel, w, mass, inertia, fixed, dt, lam, np.zeros((n, 3)), np.zeros(n))
+    mx = integrate.leapfrog(n, f, t, pos, vel, w, mass, inertia, fixed, np.zeros((n, 3)), False, dt, lam,
+                            np.zeros((n, 3)), np.zeros(n))
     assert np.allclose(vel[0], [0.005, 0.01, 0.015])
     assert np.allclose(pos[0], dt * vel[0])
     assert vel[1, 2] == -0.7 and pos[1, 2] == pytest.approx(-0.7 * dt)  # imposed axial velocity kept

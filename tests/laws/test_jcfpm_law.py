@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from jcfpm import contact
+from jcfpm.laws import jcfpm as contact
 from jcfpm.params import validate_params
-from jcfpm.scene import Scene
+from jcfpm.core.state import Scene
 
 R = 1.25e-3
 
@@ -22,10 +22,9 @@ def test_stiffness_matches_thesis_table_4_5():
     # Table 4.5 at R = 1.25 mm: kn 21.25 MN/m, ks 3.1875 MN/m
     assert sc.kn[0] == pytest.approx(21.25e6, rel=1e-12)
     assert sc.ks[0] == pytest.approx(3.1875e6, rel=1e-12)
-    kn, ks = contact.pair_stiffness(1e-3, 2e-3, 10e9, 30e9, 0.2, 0.1)
-    ea, eb = 10e9 * 1e-3, 30e9 * 2e-3
-    assert kn == pytest.approx(2 * ea * eb / (ea + eb), rel=1e-14)
-    assert ks == pytest.approx(2 * ea * 0.2 * eb * 0.1 / (ea * 0.2 + eb * 0.1), rel=1e-14)
+    kn, ks = contact.pair_stiffness(1e-3, 2e-3, 10e9, 0.2)
+    assert kn == pytest.approx(2 * 10e9 * 1e-3 * 2e-3 / 3e-3, rel=1e-14)  # eq. 4.4, one material
+    assert ks == pytest.approx(0.2 * kn, rel=1e-14)  # eq. 4.5
 
 
 def test_bonds_within_interaction_range_only():
@@ -164,3 +163,43 @@ def test_new_contact_forms_when_free_spheres_collide_and_they_rebound():
     # the contact is stress-free at detection and linear: an elastic rebound
     assert sc.vel[0, 0] == pytest.approx(-v, rel=2e-2)
     assert sc.vel[1, 0] == pytest.approx(v, rel=2e-2)
+
+
+def test_shear_broken_bond_keeps_the_bond_friction_angle_with_yade_compat():
+    """Yade fixes tan(phi) when an interaction is created: a bond broken in shear keeps phi_b,
+    and phi_c applies only to contacts made later.  jcfpm's default applies phi_c at once."""
+    phi_b, phi_c = 34.25, 20.0
+    sc, fn = _compressed_pair_with_shear(0.0, residual_friction_deg=phi_c, yade_compat=True)
+    sc.shear[0] = [0.0, 1.0e3, 0.0]  # far above any cap: breaks in shear
+    sc.compute_forces(step=5)
+    assert sc.state[0] == contact.SHEARED
+    assert sc.broken_mode[0] == contact.MODE_SHEAR and sc.broken_step[0] == 5
+    sc.shear[0] = [0.0, 0.0, 1.0e3]
+    sc.compute_forces()
+    # no cohesion left, friction still phi_b
+    assert np.linalg.norm(sc.shear[0]) == pytest.approx(fn * math.tan(math.radians(phi_b)), rel=1e-12)
+    assert sc.state[0] == contact.SHEARED
+    # like any frictional contact it carries no tension
+    sc.pos[1, 0] = 2 * R + 1e-9
+    sc.compute_forces()
+    assert sc.state[0] == contact.DEAD
+
+
+def test_new_contact_uses_the_residual_angle_under_both_rules():
+    """A contact made during the test gets phi_c with and without yade_compat."""
+    phi_c = 20.0
+    for compat in (False, True):
+        p = validate_params(dict(residual_friction_deg=phi_c, yade_compat=compat, gamma=1.0))
+        sc = Scene(np.array([[0.0, 0, 0], [2 * R + 1e-6, 0, 0]]), np.array([R, R]), p, spatial_sort=False)
+        assert sc.n_bonds == 0
+        sc.prepare(0.1 * R)
+        sc.pos[1, 0] = 2 * R - 1e-6  # now touching: a new frictional contact at the next step
+        sc.advance(1, damping=0.0)
+        assert sc.n_act == 1 and sc.state[0] == contact.FRICTIONAL
+        d = sc.radius[0] + sc.radius[1] - np.linalg.norm(sc.pos[1] - sc.pos[0]) - sc.init_d[0]
+        sc.pos[1, 0] -= 1e-7  # press it
+        sc.shear[0] = [0.0, 1.0e3, 0.0]
+        sc.compute_forces()
+        fn = sc.kn[0] * (sc.radius[0] + sc.radius[1] - np.linalg.norm(sc.pos[1] - sc.pos[0]) - sc.init_d[0])
+        assert fn > 0 and d > -1e-9
+        assert np.linalg.norm(sc.shear[0]) == pytest.approx(fn * math.tan(math.radians(phi_c)), rel=1e-9)

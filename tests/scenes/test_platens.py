@@ -7,7 +7,8 @@ import pytest
 
 from jcfpm.analysis import curve_summary, relative_differences
 from jcfpm.io import read_packing
-from jcfpm.loading import loaded_layers, run_uniaxial, yade_section_area
+from jcfpm.scenes import run_test as run_uniaxial
+from jcfpm.scenes.platens import loaded_layers, yade_section_area
 from jcfpm.params import validate_params
 
 

@@ -70,24 +70,6 @@ properties:
     maximum: 2.0
     default: 0.8
     description: time step = dt_safety * min R sqrt(rho/E) [-]
-  strain_rate:
-    type: number
-    exclusiveMinimum: 0.0
-    maximum: 1000.0
-    default: 0.5
-    description: axial strain rate (total platen speed / initial length) [1/s]
-  stop_fraction:
-    type: number
-    minimum: 0.0
-    exclusiveMaximum: 1.0
-    default: 0.5
-    description: stop once the stress falls below this fraction of the peak [-]
-  max_strain:
-    type: number
-    exclusiveMinimum: 0.0
-    maximum: 0.5
-    default: 0.01
-    description: stop at this axial strain [-]
   max_steps:
     type: integer
     minimum: 1
@@ -105,14 +87,49 @@ properties:
     maximum: 10.0
     default: 0.1
     description: neighbour-list margin, in units of the smallest radius [R_min]
-  yade_compat:
-    type: boolean
-    default: false
-    description: use Yade's stress area (approxSectionArea) and gauge length L0 [-]
   threads:
     type: integer
     minimum: 0
     maximum: 1024
     default: 0
     description: numba threads (0 = all cores, or 1 below 5000 spheres) [-]
+  scene:
+    type: string
+    enum:
+    - uniaxial
+    - tension
+    default: uniaxial
+    description: test scene [-]
+  strain_rate:
+    type:
+    - number
+    - 'null'
+    exclusiveMinimum: 0.0
+    maximum: 1000.0
+    default: null
+    description: 'strain rate (total platen speed / initial length); default: the
+      scene''s (uniaxial 0.5, tension 0.05) [1/s]'
+  stop_fraction:
+    type: number
+    minimum: 0.0
+    exclusiveMaximum: 1.0
+    default: 0.5
+    description: stop once the stress falls below this fraction of the peak [-]
+  max_strain:
+    type: number
+    exclusiveMinimum: 0.0
+    maximum: 0.5
+    default: 0.01
+    description: stop at this strain (in the scene's loading sense) [-]
+  yade_compat:
+    type: boolean
+    default: false
+    description: 'Yade''s conventions where jcfpm differs: stress area (approxSectionArea),
+      gauge length L0, and a bond broken in shear keeps the bond friction angle [-]'
+  law:
+    type: string
+    enum:
+    - jcfpm
+    default: jcfpm
+    description: contact law [-]
 additionalProperties: false

@@ -1,0 +1,32 @@
+"""Test scenes, by name: boundary conditions, measured quantities and stop rule of a test.
+
+A scene is one module with a :class:`jcfpm.scenes.base.LoadTest` subclass and one line
+here; ``jcfpm simulate --scene NAME`` (``--param scene=NAME``) then runs it.
+"""
+from ..paramtable import Param
+from .base import PARAMS as _LOADING
+from .tension import DirectTension
+from .uniaxial import UniaxialCompression
+
+SCENES = {
+    "uniaxial": UniaxialCompression,  # unconfined compression (thesis 4.4.2)
+    "tension": DirectTension,  # direct tension: the loaded layers pulled apart
+}
+
+#: the loading parameters: which scene, then what the scenes share
+PARAMS = {"scene": Param("uniaxial", str, "-", "test scene", choices=tuple(SCENES)), **_LOADING}
+
+
+def get_scene(name):
+    """The test class registered as ``name``."""
+    try:
+        return SCENES[name]
+    except KeyError:
+        raise KeyError(f"scene {name!r}: not registered; registered: {', '.join(SCENES)}") from None
+
+
+def run_test(positions, radii, params, attrs=None, progress=None, on_sample=None):
+    """Run the test ``params['scene']`` on a packing: ``dict(attrs, params, history, final)``
+    (see :meth:`jcfpm.scenes.base.LoadTest.result`)."""
+    test = get_scene(params.get("scene", "uniaxial"))(positions, radii, params, attrs)
+    return test.run(progress=progress, on_sample=on_sample)

@@ -1,0 +1,146 @@
+"""Two loaded layers driven along the axis z at a set strain rate: what the uniaxial
+compression and the direct tension tests share (thesis 4.4.2, Fig. 5.1).
+
+Loaded layers: the spheres within 2.2 R of each end along z (``z - 2.2 R <= z_min`` and
+``z + 2.2 R >= z_max``, extents including radii, as Yade's
+``negPosExtremeIds(distFactor=2.2)``).  Only their axial velocity is imposed (the z
+translation is blocked in the scene's ``fixed`` mask): each layer moves at
+``strain_rate * L / 2``, toward the other in compression and away from it in tension,
+from the first step; they are free laterally and in rotation; the interior starts on the
+linear velocity profile between them (Yade ``UniaxialStrainer(setSpeeds=True)``).
+
+Stress and strain (thesis eq. 5.1-5.2), each positive in the scene's own loading sense
+(``SENSE`` = +1 compression, -1 tension):
+``sigma = SENSE (sum F_z(top layer) - sum F_z(bottom layer)) / (2 A)`` [Pa], which is
+``(|sum F_top| + |sum F_bottom|) / (2 A)`` while both layers hold the specimen back, and
+``eps = SENSE (1 - h / h0)`` [-].
+
+- default: ``A`` = nominal cross-section (pi D^2/4 for a cylinder, lx ly for a box)
+  [m^2], ``h`` = distance between the centroids of the two layers, ``h0`` its
+  initial value [m];
+- ``yade_compat``: ``A`` from Yade's ``approxSectionArea`` (minimum over 8 interior
+  sections of the convex hull of 6 points per sphere cut, see
+  :func:`yade_section_area`) and ``h`` = z of the first top-layer sphere minus z of the
+  first bottom-layer sphere (lowest input index, Yade's ``posIds[0]``, ``negIds[0]``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+from .base import LoadTest
+
+
+def loaded_layers(pos, radius, factor=2.2):
+    """Boolean masks (bottom, top) of the loaded layers (input order)."""
+    zmin = float(np.min(pos[:, 2] - radius))
+    zmax = float(np.max(pos[:, 2] + radius))
+    bottom = pos[:, 2] - factor * radius <= zmin
+    top = pos[:, 2] + factor * radius >= zmax
+    return bottom, top
+
+
+def approx_section_area(pos, radius, coord):
+    """Yade's ``approxSectionArea(coord, axis=z)`` [m^2].
+
+    Each sphere that the plane z = coord cuts contributes, with its full radius r
+    (not the radius of the cut), the points (x ± r, y) and (x ± r/2, y ± sqrt(3) r):
+    Yade's hexagon, twice too tall.  The area is that of the convex hull of all
+    points.  Checked against the areas Yade reports for both reference packings.
+    """
+    dz = pos[:, 2] - coord
+    cut = np.abs(dz) <= radius
+    if np.count_nonzero(cut) < 1:
+        return 0.0
+    r = radius[cut]
+    x, y = pos[cut, 0], pos[cut, 1]
+    s3 = math.sqrt(3.0)
+    pts = np.concatenate([
+        np.stack([x + r, y], 1), np.stack([x - r, y], 1),
+        np.stack([x + r / 2, y + s3 * r], 1), np.stack([x - r / 2, y + s3 * r], 1),
+        np.stack([x + r / 2, y - s3 * r], 1), np.stack([x - r / 2, y - s3 * r], 1)])
+    if len(pts) < 3:
+        return 0.0
+    return float(ConvexHull(pts).volume)
+
+
+def yade_section_area(pos, radius, sections=10):
+    """Yade's ``uniaxialTestFeatures`` area: min over the interior of ``linspace(zmin, zmax, sections)``."""
+    zmin = float(np.min(pos[:, 2] - radius))
+    zmax = float(np.max(pos[:, 2] + radius))
+    coords = np.linspace(zmin, zmax, sections)[1:-1]
+    return min(approx_section_area(pos, radius, c) for c in coords)
+
+
+def nominal_area(pos, radius, attrs):
+    """Nominal cross-section [m^2]: from the packing attributes, else from the extent."""
+    shape = str(attrs.get("shape", "")).lower()
+    if shape == "cylinder" and "diameter" in attrs:
+        return math.pi * float(attrs["diameter"]) ** 2 / 4.0, "cylinder D = %.6g m (packing attribute)" % float(attrs["diameter"])
+    if shape == "box" and "box_lx" in attrs:
+        return float(attrs["box_lx"]) * float(attrs["box_ly"]), "box (packing attributes)"
+    lo = np.min(pos[:, :2] - radius[:, None], axis=0)
+    hi = np.max(pos[:, :2] + radius[:, None], axis=0)
+    c = 0.5 * (lo + hi)
+    d = 2.0 * float(np.max(np.hypot(pos[:, 0] - c[0], pos[:, 1] - c[1]) + radius))
+    return math.pi * d * d / 4.0, "cylinder D = %.6g m (estimated from the sphere extent)" % d
+
+
+class PlatenTest(LoadTest):
+    """Two loaded layers driven apart or together along z (see the module docstring)."""
+
+    #: +1: the layers approach (compression); -1: they move apart (tension)
+    SENSE = 1.0
+    SCENE_SCALARS = ("v_half", "ref_bottom", "ref_top")
+    SCENE_ARRAYS = ("bottom_in", "top_in", "bot_s", "top_s")
+
+    def setup(self, positions, radii):
+        sc = self.sc
+        bottom, top = loaded_layers(positions, radii)
+        if not bottom.any() or not top.any():
+            raise ValueError("no loaded layer found at one end of the specimen")
+        if self.compat:
+            self.area = yade_section_area(positions, radii)
+            self.area_note = "Yade approxSectionArea"
+        else:
+            self.area, self.area_note = nominal_area(positions, radii, self.attrs)
+        self.bottom_in, self.top_in = np.flatnonzero(bottom), np.flatnonzero(top)  # input order
+        self.bot_s = np.flatnonzero(bottom[sc.order])
+        self.top_s = np.flatnonzero(top[sc.order])
+        # Yade's gauge: the first sphere (lowest input index) of each layer
+        self.ref_bottom = int(self.inv[self.bottom_in[0]])
+        self.ref_top = int(self.inv[self.top_in[0]])
+        self.h0 = float(self.gauge())
+        z_ref = float(sc.pos[self.ref_bottom, 2]) if self.compat else float(sc.pos[self.bot_s, 2].mean())
+        self.v_half = self.strain_rate * self.h0 / 2.0
+        s = self.SENSE
+        # linear profile from +v_half at the bottom reference to -v_half at the top one (compression)
+        sc.vel[:, 2] = s * (self.v_half - 2.0 * self.v_half * (sc.pos[:, 2] - z_ref) / self.h0)
+        sc.vel[self.bot_s, 2] = s * self.v_half
+        sc.vel[self.top_s, 2] = -s * self.v_half
+        sc.fixed[self.bot_s, 2] = 1
+        sc.fixed[self.top_s, 2] = 1
+
+    def gauge(self):
+        """Current gauge length h [m]."""
+        sc = self.sc
+        if self.compat:
+            return sc.pos[self.ref_top, 2] - sc.pos[self.ref_bottom, 2]
+        return sc.pos[self.top_s, 2].mean() - sc.pos[self.bot_s, 2].mean()
+
+    def stress(self):
+        """Axial stress [Pa], positive in the scene's loading sense (eq. 5.1)."""
+        f = self.sc.f
+        return self.SENSE * (f[self.top_s, 2].sum() - f[self.bot_s, 2].sum()) / (2.0 * self.area)
+
+    def strain(self):
+        """Axial strain [-], positive in the scene's loading sense (eq. 5.2)."""
+        return self.SENSE * (1.0 - self.gauge() / self.h0)
+
+    def result_attrs(self):
+        return dict(layer_speed=self.v_half, n_bottom_layer=len(self.bot_s), n_top_layer=len(self.top_s))
+
+    def final_arrays(self):
+        return dict(bottom_layer=self.bottom_in, top_layer=self.top_in)
