@@ -14,8 +14,8 @@ centres fill the specimen shrunk by r)::
     V_inner = pi (D/2 - r)^2 (H - 2 r)              cylinder
             = (lx - 2r) (ly - 2r) (lz - 2r)          box
 
-with the cell solid fractions ``phi_cell`` of :data:`PHI_CELL` (random 0.548, the generator's
-cell fraction; hexagonal 0.7405, the close-packed lattice; rsa 0.324, from its 115 601 spheres, 30.8 %, at 0.5 mm) and ``1 + fuzz^2`` the mean of
+with the cell solid fractions ``phi_cell`` of :data:`PHI_CELL` (random and relaxed 0.548, the
+generators' cell fraction; another generator counts as hexagonal; hexagonal 0.7405, the close-packed lattice; rsa 0.324, from its 115 601 spheres, 30.8 %, at 0.5 mm) and ``1 + fuzz^2`` the mean of
 ``(1 + fuzz u)^3`` for radii evenly spread over ``r (1 +/- fuzz)``.  Against the counts of
 README "Packings" (50 x 100 mm cylinder, seed 1): random 0.25-1.25 mm within 0.5 %, fuzz 0.2-0.6 at
 1.25 mm within 0.4 %, hexagonal 0.25-1.25 mm within 0.4 %, the quick profile's 10 x 10 x 20 mm box
@@ -68,7 +68,7 @@ from __future__ import annotations
 import math
 
 #: cell solid fraction of each generator (fraction of the shrunk specimen filled by kept spheres)
-PHI_CELL = {"random": 0.548, "hexagonal": 0.7405, "rsa": 0.324}
+PHI_CELL = {"random": 0.548, "relaxed": 0.548, "hexagonal": 0.7405, "rsa": 0.324}
 
 T_STEP = 350e-9         # s per particle-step, one thread
 T_SETUP = 10e-6         # s per sphere, bond search and set-up
@@ -90,15 +90,14 @@ _CYLINDER = dict(shape="cylinder", diameter=0.05, height=0.1, box=None)
 def expected_spheres(method, radius, fuzz=0.0, shape="cylinder", diameter=0.05, height=0.1, box=None):
     """Expected number of spheres of a packing (``jcfpm pack`` arguments; formula in the module doc)."""
     r, f = float(radius), float(fuzz)
-    if method not in PHI_CELL:
-        raise ValueError(f"method {method!r}: one of {sorted(PHI_CELL)}")
+    phi = PHI_CELL.get(method, PHI_CELL["hexagonal"])  # a generator not measured here: the densest fraction
     if shape == "box":
         lx, ly, lz = (float(v) for v in box)
         v_inner = max(lx - 2 * r, 0.0) * max(ly - 2 * r, 0.0) * max(lz - 2 * r, 0.0)
     else:
         v_inner = math.pi * max(diameter / 2 - r, 0.0) ** 2 * max(height - 2 * r, 0.0)
     v_sphere = 4.0 / 3.0 * math.pi * r ** 3 * (1.0 + f * f)
-    return max(1, int(round(PHI_CELL[method] * v_inner / v_sphere)))
+    return max(1, int(round(phi * v_inner / v_sphere)))
 
 
 def run_steps(params, radius, fuzz=0.0):
