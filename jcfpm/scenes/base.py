@@ -295,7 +295,11 @@ class LoadTest:
         self.peak = float(self.peak)
         self.status = None
         self.resumed_at = int(self.sc.step)
+        self.restore()
         return self
+
+    def restore(self):
+        """Rebuild what the scene derives from its state (measurement helpers) after a resume."""
 
 
 def strain_at_steps(steps, hist):

@@ -22,6 +22,10 @@ Stress and strain (thesis eq. 5.1-5.2), each positive in the scene's own loading
   sections of the convex hull of 6 points per sphere cut, see
   :func:`yade_section_area`) and ``h`` = z of the first top-layer sphere minus z of the
   first bottom-layer sphere (lowest input index, Yade's ``posIds[0]``, ``negIds[0]``).
+
+Both tests also record the lateral and volumetric strain and the interior Love-Weber stress
+(:mod:`jcfpm.scenes.measure`) at every sample, and report ``poisson_ratio`` and the
+dilatancy onset.
 """
 from __future__ import annotations
 
@@ -31,6 +35,7 @@ import numpy as np
 from scipy.spatial import ConvexHull
 
 from .base import LoadTest
+from .measure import LATERAL_KEYS, STRESS_KEYS, CentralVolume, LateralGauge, dilatancy_onset, love_weber, poisson_ratio
 
 
 def loaded_layers(pos, radius, factor=2.2):
@@ -95,6 +100,7 @@ class PlatenTest(LoadTest):
     SENSE = 1.0
     SCENE_SCALARS = ("v_half", "ref_bottom", "ref_top")
     SCENE_ARRAYS = ("bottom_in", "top_in", "bot_s", "top_s")
+    EXTRA_HISTORY = LATERAL_KEYS + STRESS_KEYS
 
     def setup(self, positions, radii):
         sc = self.sc
@@ -122,6 +128,14 @@ class PlatenTest(LoadTest):
         sc.vel[self.top_s, 2] = -s * self.v_half
         sc.fixed[self.bot_s, 2] = 1
         sc.fixed[self.top_s, 2] = 1
+        self.restore()
+
+    def restore(self):
+        """The lateral gauge and the central volume, from the initial positions (also after a resume)."""
+        sc = self.sc
+        p0 = self.pos0[sc.order]
+        self.lateral = LateralGauge(p0, sc.radius, self.attrs)
+        self.central = CentralVolume(p0, sc.radius, self.attrs)
 
     def gauge(self):
         """Current gauge length h [m]."""
@@ -139,8 +153,26 @@ class PlatenTest(LoadTest):
         """Axial strain [-], positive in the scene's loading sense (eq. 5.2)."""
         return self.SENSE * (1.0 - self.gauge() / self.h0)
 
+    def sample_extra(self):
+        sc = self.sc
+        lat = self.SENSE * self.lateral.strain(sc.pos, "band")
+        row = {"lateral_strain": lat, "lateral_strain_full": self.SENSE * self.lateral.strain(sc.pos, "full"),
+               "volumetric_strain": self.strain() + 2.0 * lat}
+        s, zz_all = love_weber(sc, self.central)
+        for k, v in zip(STRESS_KEYS[:6], s):
+            row[k] = self.SENSE * v
+        row["lateral_stress"] = self.SENSE * 0.5 * (s[0] + s[1])
+        row["lw_stress_zz_all"] = self.SENSE * zz_all / (self.area * self.gauge())
+        return row
+
     def result_attrs(self):
-        return dict(layer_speed=self.v_half, n_bottom_layer=len(self.bot_s), n_top_layer=len(self.top_s))
+        h = self.hist
+        dil_stress, dil_frac = dilatancy_onset(h["volumetric_strain"], h["stress"])
+        return dict(layer_speed=self.v_half, n_bottom_layer=len(self.bot_s), n_top_layer=len(self.top_s),
+                    poisson_ratio=poisson_ratio(h["strain"], h["lateral_strain"], h["stress"]),
+                    poisson_ratio_full=poisson_ratio(h["strain"], h["lateral_strain_full"], h["stress"]),
+                    dilatancy_stress=dil_stress, dilatancy_fraction=dil_frac,
+                    n_lateral_gauge=self.lateral.n_band, lw_volume=self.central.volume)
 
     def final_arrays(self):
         return dict(bottom_layer=self.bottom_in, top_layer=self.top_in)

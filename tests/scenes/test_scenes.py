@@ -63,3 +63,41 @@ def test_scene_is_part_of_the_parameters_and_errors_name_the_choices():
         validate_params({"scene": "shear"})
     with pytest.raises(InputError, match="did you mean 'gamma'"):
         validate_params({"gama": 1.4})
+
+
+def test_compression_measures_poisson_dilatancy_and_the_contact_stress(runs):
+    res = runs["uniaxial"]
+    at, h = res["attrs"], res["history"]
+    assert 0.0 < at["poisson_ratio"] < 0.5
+    assert np.allclose(h["volumetric_strain"], h["strain"] + 2 * h["lateral_strain"], rtol=0, atol=1e-15)
+    # the volume shrinks first, then grows before the peak (dilatancy)
+    assert 0.3 < at["dilatancy_fraction"] < 1.0
+    k = int(np.argmax(h["stress"]))
+    rising = np.arange(len(h["stress"])) < k
+    rising &= h["stress"] > 0.1 * at["peak_stress"]
+    # virial of all contacts / (A h) equals the platen stress at quasi-static equilibrium (measured: 0.4 %)
+    assert np.allclose(h["lw_stress_zz_all"][rising], h["stress"][rising], rtol=0.02)
+    # interior: axial stress carried, lateral stress near zero (unconfined)
+    assert np.all(h["lw_stress_zz"][rising] > h["stress"][rising])
+    assert np.max(np.abs(h["lateral_stress"][rising] / h["lw_stress_zz"][rising])) < 0.03
+
+
+def test_lateral_gauge_reads_a_uniform_radial_expansion():
+    from jcfpm.scenes.measure import LateralGauge, poisson_ratio
+
+    rng = np.random.default_rng(0)
+    n = 4000
+    rho = 0.01 * np.sqrt(rng.random(n))
+    th = 2 * np.pi * rng.random(n)
+    pos = np.stack([rho * np.cos(th), rho * np.sin(th), 0.04 * rng.random(n)], 1)
+    rad = np.full(n, 2e-4)
+    g = LateralGauge(pos, rad, {"shape": "cylinder"})
+    assert g.n_band > 20
+    moved = pos * np.array([1.001, 1.001, 1.0])
+    # bulging: negative, as compression is positive (the gauge axis is the extent centre, within 1e-4 D of 0)
+    assert g.strain(moved) == pytest.approx(-1e-3, rel=2e-3)
+    box = LateralGauge(pos + 0.02, rad, {"shape": "box"})
+    assert box.strain((pos + 0.02) * np.array([1.002, 1.0, 1.0])) == pytest.approx(-1e-3, rel=0.05)
+    # secant Poisson ratio of a linear response
+    ax = np.linspace(0, 1e-3, 50)
+    assert poisson_ratio(ax, -0.2 * ax, 1e10 * ax) == pytest.approx(0.2, rel=1e-9)
