@@ -51,7 +51,7 @@ import numpy as np
 from .analysis import curve_summary
 from .io import FINISHED as OK
 from .io import InputError, atomic_path
-from .params import PARAMS, validate_params
+from .params import PARAMS, suggest, validate_params
 
 #: parameters the calibration may move, with default bounds (unit of the parameter)
 FREE_DEFAULTS = {
@@ -78,7 +78,8 @@ def check_free(free):
     out = {}
     for name, b in free.items():
         if name not in FREE_DEFAULTS:
-            raise InputError(f"free.{name}: cannot be calibrated; allowed: {', '.join(FREE_DEFAULTS)}")
+            raise InputError(f"free.{name}: cannot be calibrated{suggest(name, FREE_DEFAULTS)}; "
+                             f"allowed: {', '.join(FREE_DEFAULTS)}")
         lo, hi = FREE_DEFAULTS[name] if b is None else b
         lo, hi = float(lo), float(hi)
         p = PARAMS[name]
@@ -114,7 +115,8 @@ def check_targets(targets, tolerance=None):
     targets = {k: v for k, v in (targets or {}).items() if v is not None}
     unknown = sorted(set(targets) - set(TARGET_KEYS) - {"curve"})
     if unknown:
-        raise InputError(f"targets.{unknown[0]}: unknown target; allowed: {', '.join(TARGET_KEYS)}, curve")
+        raise InputError(f"targets.{unknown[0]}: unknown target{suggest(unknown[0], TARGET_KEYS + ('curve',))}; "
+                         f"allowed: {', '.join(TARGET_KEYS)}, curve")
     for k in TARGET_KEYS:
         if k in targets:
             v = float(targets[k])
@@ -126,7 +128,7 @@ def check_targets(targets, tolerance=None):
     tol = dict(DEFAULT_TOLERANCE)
     for k, v in (tolerance or {}).items():
         if k not in TARGET_KEYS:
-            raise InputError(f"tolerance.{k}: unknown target; allowed: {', '.join(TARGET_KEYS)}")
+            raise InputError(f"tolerance.{k}: unknown target{suggest(k, TARGET_KEYS)}; allowed: {', '.join(TARGET_KEYS)}")
         v = float(v)
         if not 0 < v < 1:
             raise InputError(f"tolerance.{k} = {v:g}: relative tolerance must be > 0 and < 1")
@@ -162,7 +164,7 @@ def curve_targets(curve, targets, keys=("ucs", "strain_at_peak")):
     out = dict(targets)
     for k in keys:
         if k not in TARGET_KEYS:
-            raise InputError(f"curve_targets: {k!r} is not a target; allowed: {', '.join(TARGET_KEYS)}")
+            raise InputError(f"curve_targets: {k!r} is not a target{suggest(k, TARGET_KEYS)}; allowed: {', '.join(TARGET_KEYS)}")
         if k not in out and math.isfinite(s[k]):
             out[k] = float(s[k])
     out.pop("curve", None)

@@ -1,4 +1,4 @@
-"""Command line: ``jcfpm pack``, ``jcfpm simulate``, ``jcfpm inspect``, ``jcfpm calibrate``.
+"""Command line: jcfpm pack, simulate, inspect, calibrate (also ``python -m jcfpm``).
 
 Exit codes: 0 success, 2 bad input (nothing written), 3 the run failed or diverged
 (a run file with its status is written so that nothing computed is lost), or the calibration
@@ -11,6 +11,7 @@ import math
 import sys
 from pathlib import Path
 
+from . import __version__
 from .io import FINISHED, InputError
 
 PSI_PER_PA = 1.0 / 6894.757293168
@@ -33,8 +34,8 @@ def cmd_pack(a):
 # ----------------------------------------------------------------------------- simulate
 def cmd_simulate(a):
     from .api import simulate
-    from .scenes.base import ProgressPrinter
-    from .params import parse_assignments
+    from .params import parse_assignments, validate_params
+    from .progress import ProgressPrinter, setup_logging
 
     on_sample = None
     if a.vtk_every < 0:
@@ -50,8 +51,11 @@ def cmd_simulate(a):
         if "scene" in params and params["scene"] != a.scene:
             raise InputError(f"--scene {a.scene} and --param scene={params['scene']}: give one")
         params["scene"] = a.scene
-    at = simulate(a.packing, params, a.out,
-                  progress=None if a.quiet else ProgressPrinter(), overwrite=a.force or a.resume,
+    if not a.quiet:
+        setup_logging()
+    limits = validate_params(params)
+    progress = None if a.quiet else ProgressPrinter(max_strain=limits["max_strain"], max_steps=limits["max_steps"])
+    at = simulate(a.packing, params, a.out, progress=progress, overwrite=a.force or a.resume,
                   resume=a.resume, checkpoint_every_s=a.checkpoint_every, on_sample=on_sample)
     if on_sample is not None:
         print(f"ParaView: {on_sample.pvd('particles')} and {on_sample.pvd('cracks')} "
@@ -64,11 +68,13 @@ def cmd_simulate(a):
 
 
 def peak_label(at):
-    """``UCS`` / ``UTS`` for a finished run; ``peak stress so far`` when it stopped before the post-peak drop."""
+    """``UCS`` / ``UTS`` for a run that failed (status ``ok``: stopped after the post-peak drop);
+    ``no failure reached (STATUS): peak so far`` for one that stopped at max_strain / max_steps
+    first, whose peak is not a strength."""
     name = str(at.get("scene", "uniaxial"))
     label = {"uniaxial": "UCS", "tension": "UTS"}.get(name, "peak stress")
     if at.get("status") != "ok":
-        return f"peak stress so far (no post-peak drop: {at.get('status')})"
+        return f"no failure reached ({at.get('status')}): peak so far"
     return label
 
 
@@ -81,7 +87,7 @@ def describe_run(run):
     lines = [
         f"status               {at.get('status')}",
         f"scene                {at.get('scene', 'uniaxial')}",
-        f"{peak_label(at):<20s} {_fmt_mpa(peak)}",
+        f"{peak_label(at) + ' ':<21s}{_fmt_mpa(peak)}",
         f"strain at peak       {at['strain_at_peak']:.5f}",
         f"Young's modulus      {at['young_modulus'] / 1e9:.3f} GPa (secant 10-50 % of peak)",
         f"spheres              {int(at['n_particles'])}",
@@ -128,8 +134,11 @@ def cmd_inspect(a):
     if not path.exists():
         raise InputError(f"{path}: not found")
     if h5py.is_hdf5(path):
-        with h5py.File(path, "r") as f:
-            kind = f.attrs.get("kind")
+        try:
+            with h5py.File(path, "r") as f:
+                kind = f.attrs.get("kind")
+        except OSError as e:
+            raise InputError(f"{path}: unreadable or truncated HDF5 file ({e})") from None
     else:
         kind = "yade-text"
     if kind == "jcfpm-run":
@@ -198,57 +207,102 @@ def cmd_calibrate(a):
 
 
 # ----------------------------------------------------------------------------- main
+class _Help(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """The default after every option's help that has one (not after flags, required or unset
+    options); the epilogs (examples, parameter list) as written."""
+
+    def _get_help_string(self, action):
+        d = action.default
+        if action.required or d is None or d is False or d == [] or d == argparse.SUPPRESS or action.nargs == 0:
+            return action.help
+        return super()._get_help_string(action)
+
+
+EXAMPLES = {
+    "pack": """examples:
+  jcfpm pack --radius 1.25e-3 --out pack.h5                      # the thesis cylinder, 50 x 100 mm
+  jcfpm pack --method hexagonal --radius 1e-3 --shape box --box 0.01 0.01 0.02 --out hex.h5
+  jcfpm pack --radius 1.25e-3 --fuzz 0.2 --seed 2 --out fuzz.h5 --export-yade fuzz.txt""",
+    "simulate": """examples:
+  jcfpm simulate --packing pack.h5 --out run.h5                   # uniaxial compression, thesis parameters
+  jcfpm simulate --packing pack.h5 --scene tension --out uts.h5   # direct tension
+  jcfpm simulate --packing yade.txt --param gamma=1.4 --param yade_compat=true --out run.h5
+  jcfpm simulate --packing pack.h5 --out run.h5 --resume          # continue from run.h5.checkpoint""",
+    "inspect": """examples:
+  jcfpm inspect run.h5 --plot                                     # summary and run.png
+  jcfpm inspect run.h5 --cracks figs/                             # crack figures
+  jcfpm inspect pack.h5 --gamma 1.4                               # packing: count, solid fraction, coordination""",
+    "calibrate": """examples:
+  jcfpm calibrate --packing p1.h5 --packing p2.h5 --target ucs=13.72e6 --target strain_at_peak=0.00197 --out-dir cal
+  jcfpm calibrate --packing p.h5 --target-curve lab.csv --free young=5e9:50e9 --free tensile_strength --out-dir cal""",
+}
+
+
 def build_parser():
     from .params import PARAMS
+    from .scenes import SCENES
 
-    p = argparse.ArgumentParser(prog="jcfpm", description=__doc__.split("\n")[0])
-    sub = p.add_subparsers(dest="cmd", required=True)
+    p = argparse.ArgumentParser(
+        prog="jcfpm", formatter_class=_Help,
+        description="JCFPM discrete-element solver: packings, uniaxial compression and direct tension tests, "
+                    "calibration. 'jcfpm SUBCOMMAND --help' shows each subcommand's options and examples.",
+        epilog="exit codes: 0 done, 2 bad input (nothing written), 3 the run diverged or a calibration missed "
+               "its targets.\ndocumentation: README.md and docs/ in the repository")
+    p.add_argument("--version", action="version", version=f"jcfpm {__version__}")
+    sub = p.add_subparsers(dest="cmd", required=True, metavar="SUBCOMMAND")
 
-    s = sub.add_parser("pack", help="generate a packing (HDF5)")
-    s.add_argument("--method", choices=["random", "hexagonal", "rsa"], default="random")
+    s = sub.add_parser("pack", help="generate a packing (HDF5)", formatter_class=_Help, epilog=EXAMPLES["pack"],
+                       description="Generate a sphere packing of a cylinder or box specimen (jcfpm.packing).")
+    s.add_argument("--method", choices=["random", "relaxed", "hexagonal", "rsa"], default="random",
+                   help="generator: random = Yade's randomDensePack (tiled periodic cell), relaxed = one untiled "
+                        "periodic cell, hexagonal = Yade's regularHexa, rsa = random sequential addition")
     s.add_argument("--radius", type=float, required=True, help="sphere radius [m]")
     s.add_argument("--fuzz", type=float, default=0.0, help="relative radius spread: R (1 ± fuzz) [-]")
-    s.add_argument("--seed", type=int, default=1)
-    s.add_argument("--shape", choices=["cylinder", "box"], default="cylinder")
+    s.add_argument("--seed", type=int, default=1, help="random seed")
+    s.add_argument("--shape", choices=["cylinder", "box"], default="cylinder", help="specimen shape")
     s.add_argument("--diameter", type=float, default=0.05, help="cylinder diameter [m]")
     s.add_argument("--height", type=float, default=0.1, help="cylinder height [m]")
-    s.add_argument("--box", type=float, nargs=3, metavar=("LX", "LY", "LZ"), help="box size [m]")
+    s.add_argument("--box", type=float, nargs=3, metavar=("LX", "LY", "LZ"), help="box size [m] (--shape box)")
     s.add_argument("--out", required=True, help="output packing file (HDF5)")
     s.add_argument("--export-yade", metavar="FILE", help="also write a Yade SpherePack text file")
     s.set_defaults(func=cmd_pack)
 
-    plist = "\n".join(f"  {k} [{v.unit}] default {v.default}: {v.description}" for k, v in PARAMS.items())
-    from .scenes import SCENES
-
-    s = sub.add_parser("simulate", help="run a test (uniaxial compression, direct tension)",
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       epilog="parameters (--param NAME=VALUE):\n" + plist)
+    plist = "\n".join(f"  {k} [{v.unit}] (default: {v.default}): {v.description}" for k, v in PARAMS.items())
+    s = sub.add_parser("simulate", help="run a test (uniaxial compression, direct tension)", formatter_class=_Help,
+                       description="Run a test scene on a packing and write the run file (HDF5). A progress bar "
+                                   "on a terminal; a timestamped line every minute in a log.",
+                       epilog=EXAMPLES["simulate"] + "\n\nparameters (--param NAME=VALUE):\n" + plist)
     s.add_argument("--packing", required=True, help="packing: jcfpm HDF5 or Yade text (x y z r [clumpId])")
     s.add_argument("--scene", choices=list(SCENES), default=None,
-                   help="test scene (default uniaxial; the same as --param scene=NAME)")
-    s.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
+                   help="test scene; unset: uniaxial, or --param scene=NAME")
+    s.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="set a parameter (repeatable; list below)")
     s.add_argument("--out", required=True, help="run file (HDF5)")
     s.add_argument("--force", action="store_true", help="overwrite an existing run file")
-    s.add_argument("--quiet", action="store_true", help="no progress line")
+    s.add_argument("--quiet", action="store_true", help="no progress bar or progress lines")
     s.add_argument("--resume", action="store_true", help="continue from OUT.checkpoint if there is one")
     s.add_argument("--checkpoint-every", type=float, default=300.0, metavar="SECONDS",
-                   help="write OUT.checkpoint every SECONDS of wall time (0: never; default 300)")
+                   help="write OUT.checkpoint every SECONDS of wall time (0: never)")
     s.add_argument("--vtk-every", type=int, default=0, metavar="N",
-                   help="write ParaView files (spheres, cracks, .pvd series) every N steps (0: off; default 0)")
-    s.add_argument("--vtk-dir", metavar="DIR", help="folder of the ParaView files (default: OUT without .h5 + _vtk)")
+                   help="write ParaView files (spheres, cracks, .pvd series) every N steps (0: off)")
+    s.add_argument("--vtk-dir", metavar="DIR", help="folder of the ParaView files; unset: OUT without .h5 + _vtk")
     s.set_defaults(func=cmd_simulate)
 
-    s = sub.add_parser("inspect", help="summarise a run file or a packing")
-    s.add_argument("file")
+    s = sub.add_parser("inspect", help="summarise a run file or a packing", formatter_class=_Help,
+                       epilog=EXAMPLES["inspect"],
+                       description="Summarise a run file (strength or peak so far, strain at peak, modulus, bonds, "
+                                   "cracks) or a packing (count, solid fraction, radii, coordination).")
+    s.add_argument("file", help="run file, packing file (HDF5) or Yade text packing")
     s.add_argument("--plot", nargs="?", const="", default=None, metavar="PNG",
-                   help="save the stress-strain curve (default: RUN.png)")
+                   help="save the stress-strain curve (PNG given without a name: RUN.png)")
     s.add_argument("--cracks", nargs="?", const="", default=None, metavar="DIR",
                    help="save the crack figures of a run, RUN_cracks_{map,curve,slice}.png and .pdf, in DIR "
-                        "(default: beside RUN)")
-    s.add_argument("--gamma", type=float, default=1.45, help="interaction range for the packing coordination")
+                        "(without a name: beside RUN)")
+    s.add_argument("--gamma", type=float, default=1.45, help="interaction range for the packing coordination [-]")
     s.set_defaults(func=cmd_inspect)
 
     s = sub.add_parser("calibrate", help="calibrate parameters to a UCS, strain at peak, slope or curve",
+                       formatter_class=_Help, epilog=EXAMPLES["calibrate"],
                        description="Find parameters whose seed-mean response meets the targets: a scaling step, "
                                    "secant steps, then a Nelder-Mead search (jcfpm.calibrate).")
     s.add_argument("--packing", action="append", required=True, help="packing file; repeat for several seeds")
@@ -256,17 +310,17 @@ def build_parser():
                    help="ucs [Pa], strain_at_peak [-] or young_modulus [Pa] (secant 10-50 %% of the peak)")
     s.add_argument("--target-curve", metavar="CSV", help="target curve: strain [-], stress [Pa] columns")
     s.add_argument("--curve-targets", default="ucs,strain_at_peak", metavar="KEYS",
-                   help="what the target curve sets (default: ucs,strain_at_peak; young_modulus also possible)")
+                   help="what the target curve sets (ucs, strain_at_peak, young_modulus)")
     s.add_argument("--free", action="append", metavar="NAME[=LO:HI]",
-                   help="parameter to calibrate, with bounds in its unit (cohesion, tensile_strength, young, gamma; "
-                        "default: cohesion, tensile_strength, young)")
+                   help="parameter to calibrate, with bounds in its unit (cohesion, tensile_strength, young, gamma); "
+                        "unset: cohesion, tensile_strength, young")
     s.add_argument("--untie-strengths", action="store_true",
-                   help="move cohesion and tensile strength independently (default: one factor, ratio kept)")
+                   help="move cohesion and tensile strength independently (unset: one factor, ratio kept)")
     s.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="run parameters (start values)")
     s.add_argument("--tolerance", action="append", default=[], metavar="NAME=REL",
-                   help="relative tolerance per target (default ucs=0.005, strain_at_peak=0.025, young_modulus=0.02)")
+                   help="relative tolerance per target (unset: ucs=0.005, strain_at_peak=0.025, young_modulus=0.02)")
     s.add_argument("--max-evaluations", type=int, default=12, help="evaluations at most (each one run per packing)")
-    s.add_argument("--secant-steps", type=int, default=4, help="secant steps after the scaling step (default 4)")
+    s.add_argument("--secant-steps", type=int, default=4, help="secant steps after the scaling step")
     s.add_argument("--out-dir", required=True, help="folder for summary.json, params.yaml, curves.csv, calibration.png")
     s.set_defaults(func=cmd_calibrate)
     return p
@@ -278,6 +332,10 @@ def main(argv=None):
         return args.func(args)
     except InputError as e:
         print(f"jcfpm {args.cmd}: error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:  # a file that cannot be read or written: one line, no traceback
+        name = f"{e.filename}: " if getattr(e, "filename", None) else ""
+        print(f"jcfpm {args.cmd}: error: {name}{e.strerror or e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"jcfpm {args.cmd}: interrupted; no output written", file=sys.stderr)

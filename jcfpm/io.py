@@ -42,6 +42,13 @@ def atomic_path(path):
             tmp.unlink()
 
 
+def _now():
+    """The time now, ISO 8601 in UTC (the ``date_created`` attribute of every file)."""
+    import datetime
+
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
 def _attr_value(v):
     """HDF5-storable form of an attribute (None becomes the string 'none')."""
     if v is None:
@@ -81,10 +88,11 @@ def write_packing(path, positions, radii, attrs=None):
             f.attrs["n_particles"] = len(radii)
             for k, v in (attrs or {}).items():
                 f.attrs[k] = _attr_value(v)
+            f.attrs.setdefault("date_created", _now())
             d = f.create_dataset("positions", data=positions)
-            d.attrs["unit"] = "m"
+            d.attrs["units"] = "m"
             d = f.create_dataset("radii", data=radii)
-            d.attrs["unit"] = "m"
+            d.attrs["units"] = "m"
 
 
 def read_yade_text(path):
@@ -160,20 +168,60 @@ def read_packing(path):
 #: ``status`` of a run that finished normally (set by jcfpm.loading: stopped after the peak, or at
 #: max_strain / max_steps); anything else (``diverged at step N: ...``) is a failed run
 FINISHED = ("ok", "max_strain", "max_steps")
+#: CF / UDUNITS unit strings ("1": dimensionless or a count) of the history datasets
 HISTORY_UNITS = {
-    "step": "-", "time": "s", "strain": "-", "stress": "Pa", "broken_tensile": "-",
-    "broken_shear": "-", "kinetic_energy": "J", "work": "J", "elastic_energy": "J", "n_interactions": "-",
+    "step": "1", "time": "s", "strain": "1", "stress": "Pa", "broken_tensile": "1",
+    "broken_shear": "1", "kinetic_energy": "J", "work": "J", "elastic_energy": "J", "n_interactions": "1",
+}
+HISTORY_NAMES = {
+    "step": "time step number", "time": "simulated time", "strain": "axial strain (loading sense positive)",
+    "stress": "axial stress (loading sense positive)", "broken_tensile": "bonds broken in tension (cumulative)",
+    "broken_shear": "bonds broken in shear (cumulative)", "kinetic_energy": "kinetic energy of the spheres",
+    "work": "work of the loading", "elastic_energy": "elastic energy stored in the interactions",
+    "n_interactions": "interactions (bonds and contacts)",
 }
 FINAL_UNITS = {
-    "positions": "m", "velocities": "m/s", "radii": "m", "bond_ids": "-", "bond_broken": "-",
-    "bond_mode": "0 intact, 1 tensile, 2 shear", "bond_break_step": "-", "bond_break_strain": "-",
-    "bottom_layer": "-", "top_layer": "-", "positions0": "m",
+    "positions": "m", "velocities": "m s-1", "radii": "m", "bond_ids": "1", "bond_broken": "1",
+    "bond_mode": "1", "bond_break_step": "1", "bond_break_strain": "1",
+    "bottom_layer": "1", "top_layer": "1", "positions0": "m",
+}
+#: CF flag attributes of the bond state datasets
+FLAGS = {
+    "bond_mode": ([0, 1, 2], "intact broken_in_tension broken_in_shear"),
+    "bond_broken": ([0, 1], "intact broken"),
 }
 ATTR_UNITS = {
-    "ucs": "Pa", "strain_at_peak": "-", "young_modulus": "Pa", "dt": "s", "wall_time_s": "s",
-    "setup_time_s": "s", "jit_load_time_s": "s", "particle_steps_per_s": "1/s", "stress_area": "m^2",
-    "gauge_length": "m", "layer_speed": "m/s", "kinetic_energy_initial": "J",
+    "ucs": "Pa", "uts": "Pa", "peak_stress": "Pa", "strain_at_peak": "1", "young_modulus": "Pa", "dt": "s",
+    "wall_time_s": "s", "setup_time_s": "s", "jit_load_time_s": "s", "particle_steps_per_s": "s-1",
+    "stress_area": "m2", "gauge_length": "m", "layer_speed": "m s-1", "kinetic_energy_initial": "J",
+    "strain_rate": "s-1", "n_particles": "1", "n_bonds_initial": "1", "coordination": "1", "steps": "1",
+    "broken_tensile": "1", "broken_shear": "1", "packing_radius": "m", "packing_diameter": "m",
+    "packing_height": "m", "packing_solid_fraction": "1", "packing_fuzz": "1",
 }
+#: the parameter tables' unit notation (jcfpm.paramtable) in CF / UDUNITS notation
+_CF = {"-": "1", "kg/m^3": "kg m-3", "deg": "degree", "1/s": "s-1", "steps": "1", "m/s": "m s-1",
+       "m^2": "m2", "R_min": "1"}
+
+
+def cf_units(unit):
+    """A unit of the parameter tables (``kg/m^3``, ``-``, ``deg``) as a CF units string (``kg m-3``, ``1``)."""
+    return _CF.get(unit, unit)
+
+
+def dataset_units(dset):
+    """Units of a dataset: its CF ``units`` attribute, or the ``unit`` of files written before it."""
+    u = dset.attrs.get("units", dset.attrs.get("unit", ""))
+    return u.decode() if isinstance(u, bytes) else str(u)
+
+
+def attribute_units(attrs):
+    """``{name: units}`` of a file's root attributes from ``<name>_units`` (or the older ``<name>_unit``)."""
+    out = {}
+    for k, v in attrs.items():
+        for suffix in ("_unit", "_units"):  # _units last: it wins where a file has both
+            if k.endswith(suffix) and not isinstance(v, (int, float)):
+                out[k[: -len(suffix)]] = v.decode() if isinstance(v, bytes) else str(v)
+    return out
 
 
 def environment():
@@ -196,42 +244,79 @@ def environment():
 
 
 def write_run(path, result, extra_attrs=None):
-    """Write a run result (from :func:`jcfpm.loading.run_uniaxial`) to an HDF5 file, atomically.
+    """Write a run result (:meth:`jcfpm.scenes.base.LoadTest.result`) to an HDF5 file, atomically.
 
-    Layout: root attributes (summary, every parameter, versions; units in ``units``
-    attribute of each group and in ``<name>_unit`` root attributes), group ``history``
-    (equal-length 1-D datasets), group ``final`` (sphere and bond state).
+    Layout (docs/file_formats.md): root attributes (summary, every parameter, versions,
+    ``date_created``), each with a CF ``<name>_units`` attribute where it has a unit; group
+    ``history`` (equal-length 1-D datasets on the dimension scale ``step``, each with
+    ``units`` and ``long_name``); group ``final`` (sphere and bond state, ``units``, and
+    ``flag_values`` / ``flag_meanings`` on the bond state).  A ``packing`` attribute that is a
+    file path is stored relative to the run file's folder.
     """
+    from .params import PARAMS
+
+    path = Path(path)
+    extra = dict(extra_attrs or {})
+    if "packing" in extra and Path(str(extra["packing"])).exists():
+        extra["packing"] = os.path.relpath(Path(str(extra["packing"])).resolve(), path.resolve().parent)
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             f.attrs["kind"] = "jcfpm-run"
+            f.attrs["date_created"] = _now()
             for k, v in result["params"].items():
                 f.attrs[k] = _attr_value(v)
-            for k, v in {**result["attrs"], **environment(), **(extra_attrs or {})}.items():
+            for k, v in {**result["attrs"], **environment(), **extra}.items():
                 f.attrs[k] = _attr_value(v)
-            for k, u in ATTR_UNITS.items():
-                f.attrs[k + "_unit"] = u
+            units = {k: cf_units(p.unit) for k, p in PARAMS.items() if k in result["params"]}
+            units.update({k: u for k, u in ATTR_UNITS.items() if k in f.attrs})
+            for k, u in units.items():
+                f.attrs[k + "_units"] = u
             g = f.create_group("history")
-            for k, v in result["history"].items():
-                d = g.create_dataset(k, data=np.asarray(v))
-                d.attrs["unit"] = HISTORY_UNITS.get(k, "-")
+            hist = {k: np.asarray(v) for k, v in result["history"].items()}
+            scale = None
+            if "step" in hist:
+                scale = g.create_dataset("step", data=hist["step"])
+                scale.make_scale("step")
+            for k, v in hist.items():
+                d = scale if k == "step" else g.create_dataset(k, data=v)
+                d.attrs["units"] = HISTORY_UNITS.get(k, "1")
+                if k in HISTORY_NAMES:
+                    d.attrs["long_name"] = HISTORY_NAMES[k]
+                if scale is not None and k != "step" and v.shape == scale.shape:
+                    d.dims[0].attach_scale(scale)
             g = f.create_group("final")
             for k, v in result["final"].items():
                 d = g.create_dataset(k, data=np.asarray(v), compression="gzip", compression_opts=4)
-                d.attrs["unit"] = FINAL_UNITS.get(k, "-")
+                d.attrs["units"] = FINAL_UNITS.get(k, "1")
+                if k in FLAGS:
+                    d.attrs["flag_values"] = np.asarray(FLAGS[k][0], dtype=d.dtype)
+                    d.attrs["flag_meanings"] = FLAGS[k][1]
 
 
 def read_run(path, final=False):
-    """Read a run file: ``{'attrs': dict, 'history': dict of arrays[, 'final': dict]}``."""
+    """Read a run file: ``{'attrs': dict, 'history': dict of arrays[, 'final': dict], 'units': dict}``.
+
+    ``units`` maps history (and final) datasets and root attributes to their units (CF
+    ``units``, or the ``unit`` attributes of older files).  A missing, truncated or foreign
+    file raises :class:`InputError` with the file named.
+    """
     path = Path(path)
     if not path.exists():
         raise InputError(f"run file {str(path)!r}: not found")
-    with h5py.File(path, "r") as f:
-        if f.attrs.get("kind") != "jcfpm-run":
-            raise InputError(f"{path}: not a jcfpm run file (kind = {f.attrs.get('kind')!r})")
-        out = {"attrs": _read_attrs(f), "history": {k: f["history"][k][...] for k in f["history"]}}
-        if final:
-            out["final"] = {k: f["final"][k][...] for k in f["final"]}
+    try:
+        with h5py.File(path, "r") as f:
+            if f.attrs.get("kind") != "jcfpm-run":
+                raise InputError(f"{path}: not a jcfpm run file (kind = {f.attrs.get('kind')!r})")
+            attrs = _read_attrs(f)
+            out = {"attrs": attrs, "history": {k: f["history"][k][...] for k in f["history"]}}
+            units = attribute_units(attrs)
+            units.update({k: dataset_units(f["history"][k]) for k in f["history"]})
+            if final:
+                out["final"] = {k: f["final"][k][...] for k in f["final"]}
+                units.update({f"final/{k}": dataset_units(f["final"][k]) for k in f["final"]})
+            out["units"] = units
+    except (OSError, KeyError) as e:
+        raise InputError(f"{path}: unreadable or truncated HDF5 file ({e})") from None
     return out
 
 

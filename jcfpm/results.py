@@ -12,7 +12,8 @@
 - group ``curves/<run>``: the ``history`` datasets of each unique run file, with its
   root attributes.
 
-Read it with :func:`load_runs` (a pandas DataFrame) and :func:`load_curve`.
+Read it with :func:`load_runs` (a pandas DataFrame) and :func:`load_curve`; one run file
+with :func:`load_run`.
 """
 from __future__ import annotations
 
@@ -77,6 +78,26 @@ def write_summary(path, df, curves):
                         h.attrs[k] = str(v)
 
 
+def load_run(path):
+    """The history of one run file as a pandas DataFrame, one row per sample (columns ``step``,
+    ``time``, ``strain``, ``stress``, ...).
+
+    ``df.attrs`` holds the run's root attributes (summary, parameters, versions) and
+    ``df.attrs["units"]`` the units of every column and attribute that has one (CF strings:
+    ``Pa``, ``s``, ``J``, ``1`` for dimensionless).  Example::
+
+        df = load_run("run.h5")
+        df.plot(x="strain", y="stress")
+        df.attrs["status"], df.attrs["peak_stress"], df.attrs["units"]["stress"]
+    """
+    run = read_run(path)
+    df = pd.DataFrame(run["history"])
+    df.attrs = dict(run["attrs"])
+    df.attrs["units"] = run["units"]
+    df.attrs["file"] = str(path)
+    return df
+
+
 def load_runs(path="results/summary.h5"):
     """All runs of a study summary as a DataFrame (one row per study, variant and seed)."""
     with h5py.File(path, "r") as f:
@@ -115,8 +136,13 @@ def study_table(df, study):
     t.columns = ["_".join(c) if c[1] not in ("mean",) else c[0] for c in t.columns]
     t = t.rename(columns={"seed_count": "n_seeds"})
     bad = d[~ok].groupby("variant", sort=False).status.first()
-    if len(bad):
+    # finished without failing (max_strain / max_steps before the post-peak drop): the peak is no strength
+    unfailed = d[ok & (d.status != "ok")].groupby("variant", sort=False).status.agg(
+        lambda s: f"no failure reached ({', '.join(sorted(set(s)))} in {len(s)} of the seeds): peak so far")
+    if len(bad) or len(unfailed):
         t["status"] = "ok"
+        for v, s in unfailed.items():
+            t.loc[v, "status"] = s
         for v, s in bad.items():
             if v not in t.index:
                 t.loc[v] = np.nan

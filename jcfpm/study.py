@@ -15,7 +15,7 @@ from __future__ import annotations
 import itertools
 
 from .io import InputError
-from .params import PARAMS, validate_params
+from .params import PARAMS, suggest, validate_params
 
 PACKING_KEYS = ("method", "radius", "fuzz")
 
@@ -58,7 +58,7 @@ def _variants(study_name, study):
     vary = study.get("vary") or {}
     for k in vary:
         if k not in PACKING_KEYS and k not in PARAMS:
-            raise InputError(f"studies.{study_name}.vary.{k}: unknown key; allowed: "
+            raise InputError(f"studies.{study_name}.vary.{k}: unknown key{suggest(k, PACKING_KEYS + tuple(PARAMS))}; allowed: "
                              f"{', '.join(PACKING_KEYS + tuple(PARAMS))}")
         if not isinstance(vary[k], list) or not vary[k]:
             raise InputError(f"studies.{study_name}.vary.{k} = {vary[k]!r}: must be a non-empty list")
@@ -84,7 +84,8 @@ def expand_studies(config):
         pk = dict(study.get("packing") or {})
         for k in pk:
             if k not in PACKING_KEYS:
-                raise InputError(f"studies.{name}.packing.{k}: unknown key; allowed: {', '.join(PACKING_KEYS)}")
+                raise InputError(f"studies.{name}.packing.{k}: unknown key{suggest(k, PACKING_KEYS)}; "
+                                 f"allowed: {', '.join(PACKING_KEYS)}")
         n_seeds = int(study.get("seeds", default_seeds))
         for values in _variants(name, study):
             packing = {"method": "random", "radius": 1.25e-3, "fuzz": 0.0, **pk}

@@ -26,7 +26,7 @@ def test_simulate_writes_documented_run_file_and_inspect_reads_it(tmp_path, refe
         n = len(f["history/strain"])
         for k in ("time", "strain", "stress", "broken_tensile", "broken_shear", "kinetic_energy"):
             assert f["history"][k].shape == (n,), k
-        assert f["history/stress"].attrs["unit"] == "Pa"
+        assert f["history/stress"].attrs["units"] == "Pa"
         assert f["final/positions"].shape == (1272, 3)
         assert f["final/bond_ids"].shape == (6686, 2)
     capsys.readouterr()

@@ -131,7 +131,7 @@ def test_run_file_has_initial_positions(vtk_run):
     d, out, pos, rad = vtk_run
     with h5py.File(out) as f:
         np.testing.assert_array_equal(f["final/positions0"][...], pos)
-        assert f["final/positions0"].attrs["unit"] == "m"
+        assert f["final/positions0"].attrs["units"] == "m"
 
 
 def test_crack_figures_from_run_file(vtk_run, tmp_path, capsys):

@@ -16,7 +16,6 @@ History (one row every ``record_every`` steps): ``step``, ``time`` [s], ``strain
 from __future__ import annotations
 
 import math
-import sys
 import time
 
 import numba
@@ -26,6 +25,7 @@ from .. import __version__
 from ..core.numerics import set_threads
 from ..core.state import Scene
 from ..paramtable import Param
+from ..progress import ProgressPrinter  # noqa: F401  (moved to jcfpm.progress; importable here too)
 
 #: loading parameters shared by the scenes (``scene`` itself is added by :mod:`jcfpm.scenes`)
 PARAMS = {
@@ -39,30 +39,6 @@ PARAMS = {
                          "Yade's conventions where jcfpm differs: stress area (approxSectionArea), gauge length "
                          "L0, and a bond broken in shear keeps the bond friction angle"),
 }
-
-
-class ProgressPrinter:
-    """A progress line every ``every_s`` seconds: rewritten in place on a terminal, one line
-    every ``log_every_s`` seconds elsewhere (a log file of a long job is never empty)."""
-
-    def __init__(self, stream=None, every_s=2.0, force=False, log_every_s=60.0):
-        self.stream = stream or sys.stderr
-        self.tty = force or (hasattr(self.stream, "isatty") and self.stream.isatty())
-        self.every_s = every_s if self.tty else log_every_s
-        self.enabled = True
-        self._last = time.time()
-
-    def __call__(self, step, strain, stress, peak, rate, final=False):
-        now = time.time()
-        if final or now - self._last >= self.every_s:
-            self._last = now
-            line = (f"step {step:8d}  strain {strain:.5f}  stress {stress / 1e6:7.3f} MPa"
-                    f"  peak {peak / 1e6:7.3f} MPa  {rate:9.0f} steps/s")
-            if self.tty:
-                self.stream.write("\r" + line + " " + ("\n" if final else ""))
-            else:
-                self.stream.write(line + "\n")
-            self.stream.flush()
 
 
 HISTORY_KEYS = ("step", "time", "strain", "stress", "broken_tensile", "broken_shear", "kinetic_energy",
