@@ -1,6 +1,7 @@
 """High-level entry points shared by the command line and the workflow scripts."""
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 from . import io
@@ -106,6 +107,9 @@ def simulate(packing, params, out, progress=None, overwrite=True, resume=False, 
     elif resume:
         log(f"no checkpoint {ck}: starting from step 0")
     if test is None:
+        log_ = logging.getLogger("jcfpm")
+        log_.info("%s: setting up %d spheres and compiling the kernels (numba: about 20 s the first time in an "
+                  "environment, then loaded from its cache)", out.name, len(rad))
         test = test_cls(pos, rad, params, pattrs)
 
     def save(t):
@@ -121,4 +125,8 @@ def simulate(packing, params, out, progress=None, overwrite=True, resume=False, 
     io.write_run(out, res, extra)
     if ck.exists():
         ck.unlink()
-    return res["attrs"]
+    at = res["attrs"]
+    logging.getLogger("jcfpm").info("%s written: status %s, %d steps in %.1f s (set-up %.1f s, kernels %.1f s)",
+                                    out, at["status"], at["steps"], at["wall_time_s"], at.get("setup_time_s", 0.0),
+                                    at.get("jit_load_time_s", 0.0))
+    return at
