@@ -11,6 +11,9 @@ sys.path.insert(0, workflow.basedir)  # jcfpm from this repository, also inside 
 min_version("8.0")
 
 
+report: "workflow/report/workflow.rst"  # snakemake --report report.html: tables and figures with captions
+
+
 # The full study unless a profile is given with --configfile (merging the two would mix their studies).
 if not config:
 

@@ -4,7 +4,7 @@ rule aggregate:
         packings=packing_files(),
     output:
         summary="results/summary.h5",
-        tables=table_files(),
+        tables=report_files(table_files(), "Thesis tables"),
     conda:
         "../envs/jcfpm.yaml"
     log:

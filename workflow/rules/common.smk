@@ -2,6 +2,7 @@
 from snakemake.utils import validate
 
 import re
+from pathlib import Path
 
 from jcfpm.calibrate import MAIN_CASE, workflow_cases
 from jcfpm.study import expand_studies, packing_path, packing_requests, specimen_arguments
@@ -24,6 +25,20 @@ wildcard_constraints:
     method="[a-z]+",
     radius="[0-9.e+-]+",
     fuzz="[0-9.e+-]+",
+
+
+def report_files(files, category):
+    """``files`` flagged for ``snakemake --report``: each PNG and CSV with its caption
+    ``workflow/report/<name>.rst`` (study tables: ``study_table.rst``); PDFs and others as they are."""
+    out = []
+    for f in files:
+        name = Path(f).stem
+        if f.endswith((".png", ".csv")):
+            caption = "study_table" if name.startswith("study_") else name
+            out.append(report(f, caption=f"../report/{caption}.rst", category=category))
+        else:
+            out.append(f)
+    return out
 
 
 def run_files():
@@ -215,3 +230,24 @@ def simulate_request(wildcards, attempt=1, threads=None):
 def pack_request(wildcards, attempt=1):
     """priority, runtime [min] and mem_mb of a pack job."""
     return packing_request(wildcards.method, float(wildcards.radius), float(wildcards.fuzz), specimen(), attempt)
+
+
+# ----------------------------------------------------------------------------- premise (premise.smk)
+PREMISE_STUDY = "premise"
+
+
+def premise_index():
+    """The premise study's runs: (path, seed, params) of each (a shared run appears under the file that holds it)."""
+    return [{k: r[k] for k in ("path", "seed", "params")} for r in RUNS if r["study"] == PREMISE_STUDY]
+
+
+def premise_run_files():
+    return sorted({r["path"] for r in premise_index()})
+
+
+def premise_files():
+    """The premise outputs (none without a premise study)."""
+    if not premise_index():
+        return []
+    return ["results/tables/premise.csv", "results/premise/report.md", "results/premise/summary.json"] + [
+        f"results/figures/premise_{n}.{ext}" for n in ("strength", "ratio") for ext in ("png", "pdf")]

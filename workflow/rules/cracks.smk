@@ -4,7 +4,7 @@ rule crack_figures:
     input:
         run=crack_run,
     output:
-        crack_figure_files(),
+        report_files(crack_figure_files(), "Cracks of the calibration case"),
     conda:
         "../envs/jcfpm.yaml"
     log:

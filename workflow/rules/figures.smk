@@ -3,7 +3,7 @@ rule figures:
         summary="results/summary.h5",
         packings=packing_files(),
     output:
-        figure_files(),
+        report_files(figure_files(), "Thesis figures"),
     conda:
         "../envs/jcfpm.yaml"
     log:
