@@ -3,10 +3,11 @@
 :func:`crack_figures` writes three figures, each as PNG and PDF:
 
 ``PREFIX_map``
-    crack positions (midpoint of the two bonded spheres' initial centres,
-    ``final/positions0``) projected on the vertical planes x-z and y-z, coloured by
-    mode, for the bonds broken up to the peak (the history step at the maximum
-    stress) and up to the end of the test (2 x 2 panels, [mm]);
+    crack density: the fraction of bonds broken per cell (about two sphere radii across)
+    of the projections on the vertical planes x-z and y-z (bond position: the midpoint of
+    the two bonded spheres' initial centres, ``final/positions0``), for the bonds broken
+    up to the peak (the history step at the maximum stress) and up to the end of the test
+    (2 x 2 panels, [mm], one colour scale), so that localisation shows as a dense band;
 ``PREFIX_curve``
     axial stress [MPa] against strain with broken bonds by mode (cumulative count,
     right axis) and the experiment (:data:`jcfpm.thesis.EXPERIMENT`);
@@ -47,42 +48,55 @@ def peak_step(history):
     return int(history["step"][int(np.argmax(history["stress"]))])
 
 
-def plot_crack_map(run, png):
-    """2 x 2 panels: cracks at the peak (top) and at the end (bottom), projected on x-z and y-z."""
-    from matplotlib.lines import Line2D
+def crack_density(mid, broken, axis, bins):
+    """Fraction of the bonds broken [-] per cell of the projection on the ``axis``-z plane:
+    ``(fraction (nz, nx), x edges, z edges)``; cells without bonds are NaN.  Dividing by the bonds
+    of each cell takes out the specimen's shape (a cylinder projects fewer bonds near its edges),
+    so what remains is where the cracks concentrate."""
+    allb, xe, ze = np.histogram2d(mid[:, axis], mid[:, 2], bins=bins)
+    brk, _, _ = np.histogram2d(mid[broken, axis], mid[broken, 2], bins=(xe, ze))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        frac = np.where(allb > 0, brk / np.maximum(allb, 1), np.nan)
+    return frac.T, xe, ze
 
+
+def plot_crack_map(run, png):
+    """Crack density, 2 x 2 panels: the fraction of bonds broken per cell of the x-z and y-z
+    projections, up to the peak (top: distributed cracking) and after it (bottom: the bonds that
+    break from the peak to the end, where the specimen localises), one colour scale per row."""
     fin, hist = run["final"], run["history"]
     initial = "positions0" in fin
     mid = crack_midpoints(fin) * 1e3
-    centres = (fin["positions0"] if initial else fin["positions"]) * 1e3
+    rad = float(np.median(fin["radii"])) * 1e3
     mode, bstep = fin["bond_mode"], fin["bond_break_step"]
     kpeak = int(np.argmax(hist["stress"]))
     spk = peak_step(hist)
-    rows = [("at the peak", kpeak, (bstep >= 0) & (bstep < spk)), ("at the end", -1, mode != 0)]
-    fig, axes = plt.subplots(2, 2, figsize=(7.2, 11.0), sharey=True)
+    before = (bstep >= 0) & (bstep < spk)
+    rows = [("up to the peak", kpeak, before), ("after the peak (to the end)", -1, (mode != 0) & ~before)]
+    span = np.ptp(mid, axis=0)
+    cell = max(2.0 * rad, span.max() / 60.0)  # about two sphere radii per cell [mm]
+    bins = [np.linspace(mid[:, i].min(), mid[:, i].max() + 1e-9, max(int(span[i] / cell), 2) + 1) for i in range(3)]
+    fig, axes = plt.subplots(2, 2, figsize=(7.2, 11.5), sharey=True, layout="constrained")
     for r, (when, k_hist, broken) in enumerate(rows):
+        dens = [crack_density(mid, broken, c, (bins[c], bins[2])) for c in (0, 1)]
+        vmax = max([float(np.nanmax(d[0])) for d in dens if np.isfinite(d[0]).any()] + [1e-9])
         counts = ", ".join(f"{int(np.count_nonzero(broken & (mode == m)))} {label}" for m, label, *_ in MODES)
         state = (f"step {int(hist['step'][k_hist])}, strain {float(hist['strain'][k_hist]):.5f}, "
                  f"{hist['stress'][k_hist] / 1e6:.2f} MPa")
-        for c, (ax_i, name) in enumerate(((0, "x"), (1, "y"))):
+        for c, name in ((0, "x"), (1, "y")):
             ax = axes[r, c]
-            ax.scatter(centres[:, ax_i], centres[:, 2], s=1, c="0.85", lw=0, rasterized=True)
-            for m, label, colour, marker, size in MODES:
-                k = broken & (mode == m)
-                ax.scatter(mid[k, ax_i], mid[k, 2], s=size, c=colour, marker=marker, alpha=0.7 if m == 1 else 1.0,
-                           edgecolors="k" if m == 2 else "none", linewidths=0.3, zorder=2 + m, rasterized=True)
+            frac, xe, ze = dens[c]
+            im = ax.pcolormesh(xe, ze, 100 * frac, cmap="magma_r", vmin=0.0, vmax=100 * vmax, rasterized=True)
             ax.set_aspect("equal")
             ax.set_xlabel(f"{name} [mm]")
             if c == 0:
                 ax.set_ylabel("z (axial) [mm]")
-            ax.set_title(f"{name}-z plane, {when}\n{state}\nbroken: {counts}", fontsize=8)
-    handles = [Line2D([], [], ls="none", marker=marker, color=colour, label=f"{label} rupture (bond midpoint)")
-               for _, label, colour, marker, _ in MODES]
-    handles.append(Line2D([], [], ls="none", marker="o", ms=3, color="0.8", label="sphere centre"))
-    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8, frameon=False)
+            ax.set_title(f"{name}-z projection, {when}\nat {state}\nbroken: {counts}", fontsize=8)
+        cb = fig.colorbar(im, ax=axes[r, :], shrink=0.8, pad=0.02)
+        cb.set_label(f"bonds broken {when.split(' (')[0]} [%]", fontsize=8)
     where = "initial" if initial else "final (run file without positions0)"
-    fig.suptitle(f"Broken bonds projected on two vertical planes ({where} positions)", fontsize=10)
-    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    fig.suptitle(f"Crack density: bonds broken per {cell:.1f} × {cell:.1f} mm cell through the specimen\n"
+                 f"({where} positions; a dense band after the peak is where it localises)", fontsize=9)
     _save(fig, png)
     return Path(png)
 

@@ -32,18 +32,38 @@ def mean_curve(curves, n=200):
     return grid, ys.mean(axis=0), ys.min(axis=0), ys.max(axis=0)
 
 
-def plot_study_curves(groups, png, title, experiment=True):
-    """One mean curve per group with its seed spread shaded: ``[(label, [(strain, stress), ...]), ...]``."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    for i, (label, curves) in enumerate(groups):
-        c = f"C{i % 10}"
+def sequential_colours(n, cmap="viridis"):
+    """``n`` colours of a sequential colour map, in order (an ordered parameter: γ, c, fuzz, radius);
+    the light yellow end is left out so that every curve stays visible on white."""
+    import numpy as np
+
+    cm = plt.get_cmap(cmap)
+    return [cm(x) for x in (np.linspace(0.0, 0.85, n) if n > 1 else [0.35])]
+
+
+def plot_study_curves(groups, png, title, experiment=True, styles=None):
+    """One mean curve per group with its seed spread shaded: ``[(label, [(strain, stress), ...]), ...]``.
+
+    ``styles``: one dict per group (``color``, ``ls``); default: sequential colours in the groups'
+    order (the variants of an ordered parameter).  The legend sits beside the axes, where it
+    hides no curve."""
+    fig, ax = plt.subplots(figsize=(8.6, 4.4))
+    styles = styles or [{"color": c} for c in sequential_colours(len(groups))]
+    for (label, curves), st in zip(groups, styles):
+        c, ls = st.get("color"), st.get("ls", "-")
         if len(curves) == 1:
-            ax.plot(curves[0][0], curves[0][1] / 1e6, color=c, label=label)
+            ax.plot(curves[0][0], curves[0][1] / 1e6, color=c, ls=ls, label=label)
             continue
         g, m, lo, hi = mean_curve(curves)
-        ax.plot(g, m / 1e6, color=c, label=f"{label} (mean of {len(curves)} seeds)")
-        ax.fill_between(g, lo / 1e6, hi / 1e6, color=c, alpha=0.2, lw=0)
-    _finish_stress_strain(fig, ax, png, title, experiment, fontsize=7)
+        ax.plot(g, m / 1e6, color=c, ls=ls, label=f"{label} (mean of {len(curves)} seeds)")
+        ax.fill_between(g, lo / 1e6, hi / 1e6, color=c, alpha=0.15, lw=0)
+    if experiment:
+        ax.plot([EXPERIMENT["strain_at_peak"]], [EXPERIMENT["ucs"] / 1e6], "k*", ms=11,
+                label=f"experiment, Pando & Flores ({EXPERIMENT['ucs'] / 1e6:.2f} MPa at {EXPERIMENT['strain_at_peak']})")
+    stress_strain_axes(ax, title, 7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, frameon=False)
+    fig.tight_layout()
+    _save(fig, png)
 
 
 def plot_trend(series, png, xlabel, ylabel, title, reference=None):

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from . import thesis
-from .figures import plot_study_curves, plot_trend
+from .figures import plot_study_curves, plot_trend, sequential_colours
 from .io import FINISHED as OK
 from .io import atomic_path
 from .results import load_curve, markdown, study_table, write_table
@@ -141,16 +141,54 @@ def _label(variant, study):
     return ", ".join(parts)
 
 
+def _variant_values(variant):
+    """``{key: value}`` of a variant path ``key~value/key~value`` (numbers as floats)."""
+    out = {}
+    if variant == "base":
+        return out
+    for kv in variant.split("/"):
+        k, v = kv.split("~", 1)
+        try:
+            out[k] = float(v)
+        except ValueError:
+            out[k] = v
+    return out
+
+
+#: line style of each packing method (Fig. 5.20 draws both at every radius)
+METHOD_STYLES = {"random": "-", "relaxed": ":", "hexagonal": "--", "rsa": "-."}
+
+
+def _ordered(variants):
+    """The variants sorted by their values (an ordered parameter: radius, γ, c, fuzz); text keys keep
+    their order."""
+    def key(v):
+        vals = _variant_values(v)
+        return tuple((0, x) if isinstance(x, float) else (1, 0.0) for x in vals.values())
+    return sorted(variants, key=key)
+
+
+def _styles(variants):
+    """Colour and line style per variant: sequential colours along the numeric key (the one that
+    varies most), a line style per packing method."""
+    vals = [_variant_values(v) for v in variants]
+    numeric = [k for k in (vals[0] if vals else {}) if all(isinstance(x.get(k), float) for x in vals)]
+    levels = sorted({x[numeric[0]] for x in vals}) if numeric else [None]
+    colours = dict(zip(levels, sequential_colours(len(levels))))
+    return [{"color": colours[x[numeric[0]] if numeric else None],
+             "ls": METHOD_STYLES.get(x.get("method"), "-")} for x in vals]
+
+
 def _groups(df, summary, study):
     d = df[(df.study == study) & df.status.isin(OK)]
-    groups = []
-    for variant in d.variant.unique():
+    groups, variants = [], _ordered(list(d.variant.unique()))
+    for variant in variants:
         curves = []
         for run in d[d.variant == variant].run:
             h, _ = load_curve(summary, run)
             curves.append((h.strain.to_numpy(), h.stress.to_numpy()))
         groups.append((_label(variant, study), curves))
-    return groups
+    return groups, _styles(variants)
 
 
 def _trend(df, study, key, scale=1.0):
@@ -172,9 +210,9 @@ def make_figures(df, packs, summary, outdir):
     made = []
     for study, (name, title) in STUDY_FIGURES.items():
         if study in set(df.study):
-            groups = _groups(df, summary, study)
+            groups, styles = _groups(df, summary, study)
             if groups:
-                plot_study_curves(groups, outdir / f"{name}.png", title)
+                plot_study_curves(groups, outdir / f"{name}.png", title, styles=styles)
                 made.append(name)
     if "size" in set(df.study):
         t = _trend(df, "size", "radius", 1e3).get("random")

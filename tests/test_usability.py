@@ -147,3 +147,28 @@ def test_notebook_loads_a_run_and_a_study_and_draws_figures(short_run, tmp_path,
     for name in ("notebook_run.png", "notebook_study.png"):
         assert (tmp_path / name).stat().st_size > 5000, name
     assert np.isfinite(ns["run"].stress).all()
+
+
+def test_figure_styles_sequential_colours_and_a_line_style_per_packing():
+    from jcfpm.report import _ordered, _styles
+
+    v = _ordered(["method~random/radius~0.00125", "method~hexagonal/radius~0.001", "method~random/radius~0.001",
+                  "method~hexagonal/radius~0.00125"])
+    assert [x.split("/")[1] for x in v] == ["radius~0.001"] * 2 + ["radius~0.00125"] * 2  # stable, by radius
+    st = _styles(v)
+    assert [s["ls"] for s in st] == ["--" if "hexagonal" in x else "-" for x in v]
+    assert st[0]["color"] == st[1]["color"] != st[2]["color"]  # colour follows the radius, not the method
+    g = _styles(_ordered(["gamma~1.5", "gamma~1.2", "gamma~1.3"]))
+    assert len({s["color"] for s in g}) == 3
+
+
+def test_crack_map_is_a_density(short_run, tmp_path):
+    from jcfpm.cracks import crack_density, crack_midpoints, plot_crack_map
+
+    run = read_run(short_run, final=True)
+    mid = crack_midpoints(run["final"])
+    broken = run["final"]["bond_mode"] != 0
+    frac, xe, ze = crack_density(mid, broken, 0, 8)
+    ok = np.isfinite(frac)
+    assert frac.shape == (8, 8) and ok.any() and (frac[ok] >= 0).all() and (frac[ok] <= 1).all()
+    assert plot_crack_map(run, tmp_path / "map.png").stat().st_size > 5000
