@@ -109,7 +109,7 @@ def simulate(packing, params, out, progress=None, overwrite=True, resume=False, 
     if test is None:
         log_ = logging.getLogger("jcfpm")
         log_.info("%s: setting up %d spheres and compiling the kernels (numba: about 20 s the first time in an "
-                  "environment, then loaded from its cache)", out.name, len(rad))
+                  "environment, then loaded from its cache)", out, len(rad))
         test = test_cls(pos, rad, params, pattrs)
 
     def save(t):

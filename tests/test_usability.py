@@ -172,3 +172,22 @@ def test_crack_map_is_a_density(short_run, tmp_path):
     ok = np.isfinite(frac)
     assert frac.shape == (8, 8) and ok.any() and (frac[ok] >= 0).all() and (frac[ok] <= 1).all()
     assert plot_crack_map(run, tmp_path / "map.png").stat().st_size > 5000
+
+
+def test_progress_off_a_terminal_is_timestamped_log_lines_and_on_one_a_bar(caplog):
+    import io
+    import logging
+
+    from jcfpm.progress import ProgressPrinter
+
+    p = ProgressPrinter(io.StringIO(), log_every_s=0.0, max_strain=0.01, max_steps=10 ** 6)
+    with caplog.at_level(logging.INFO, logger="jcfpm"):
+        p(100, 0.005, 5e6, 6e6, 1000.0)
+        p(200, 0.006, 4e6, 6e6, 1000.0, final=True)
+    assert "strain 0.00500" in caplog.text and "50.0 % of the limits" in caplog.text and "(end)" in caplog.text
+    tty = io.StringIO()
+    bar = ProgressPrinter(tty, force=True, every_s=0.0, max_strain=0.01)
+    bar(100, 0.005, 5e6, 6e6, 1000.0)
+    bar(200, 0.006, 4e6, 6e6, 1000.0, final=True)
+    out = tty.getvalue()
+    assert "100%" in out and "left" in out and "steps/s" in out

@@ -16,6 +16,17 @@ def quick(tmp_path_factory):
     return wd
 
 
+def test_snakemake_report_holds_the_tables_and_figures_with_captions(quick):
+    r = _snakemake(quick, "--report", "report.html")
+    assert r.returncode == 0, r.stderr[-4000:]
+    html = (quick / "report.html").read_text()
+    for s in ("Thesis figures", "Thesis tables", "results/figures/fig_5_20.png", "results/tables/table_5_1.csv",
+              "results/figures/cracks_calibration_map.png", "abnormal peak", "Table 5.1: the calibration case"):
+        assert s in html, s
+    log = next((quick / "logs" / "simulate").rglob("*.log")).read_text()  # a run's log: timestamped lines
+    assert "compiling the kernels" in log and " jcfpm: step " in log
+
+
 def test_every_table_and_figure_exists_and_holds_numbers(quick):
     res = quick / "results"
     tables = sorted((res / "tables").glob("*.csv"))
