@@ -5,16 +5,19 @@ here; ``jcfpm simulate --scene NAME`` (``--param scene=NAME``) then runs it.
 """
 from ..paramtable import Param
 from .base import PARAMS as _LOADING
+from .confined import ConfinedCompression
 from .tension import DirectTension
 from .uniaxial import UniaxialCompression
 
 SCENES = {
     "uniaxial": UniaxialCompression,  # unconfined compression (thesis 4.4.2)
     "tension": DirectTension,  # direct tension: the loaded layers pulled apart
+    "confined": ConfinedCompression,  # lateral pressure, then axial compression (thesis 6.2)
 }
 
-#: the loading parameters: which scene, then what the scenes share
-PARAMS = {"scene": Param("uniaxial", str, "-", "test scene", choices=tuple(SCENES)), **_LOADING}
+#: the loading parameters: which scene, what the scenes share, then each scene's own (``cls.PARAMS``)
+PARAMS = {"scene": Param("uniaxial", str, "-", "test scene", choices=tuple(SCENES)), **_LOADING,
+          **{k: v for cls in SCENES.values() for k, v in getattr(cls, "PARAMS", {}).items()}}
 
 
 def get_scene(name):

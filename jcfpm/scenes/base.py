@@ -59,6 +59,7 @@ class LoadTest:
 
     NAME = ""
     PEAK_NAME = "peak_stress"
+    PARAMS = {}  # the scene's own parameters (merged into jcfpm.params.PARAMS)
     DEFAULT_STRAIN_RATE = 0.5
     EXTRA_HISTORY = ()
     #: the scene's own scalars and arrays that a checkpoint must hold
@@ -83,6 +84,7 @@ class LoadTest:
         # divergence watch: energy balance and escaping spheres
         self.ke0 = sc.kinetic_energy()
         self.work = 0.0
+        self.work_ext = 0.0  # work of external forces (f_ext) a scene applies [J]
         self.centre = 0.5 * (positions.min(axis=0) + positions.max(axis=0))
         self.size = float(np.max(np.ptp(positions, axis=0)))
         self.hist = {k: [] for k in HISTORY_KEYS + self.EXTRA_HISTORY}
@@ -116,6 +118,9 @@ class LoadTest:
         """Values of ``EXTRA_HISTORY`` at a sample (dict)."""
         return {}
 
+    def before_chunk(self):
+        """Called before every chunk of ``record_every`` steps (a scene's boundary updates)."""
+
     def result_attrs(self):
         """The scene's own run attributes."""
         return {}
@@ -137,6 +142,7 @@ class LoadTest:
         t_run = t_last = time.time()
         wall0, step0 = self.wall_s, sc.step
         while self.status is None:
+            self.before_chunk()
             sc.advance(self.next_rec - sc.step)
             self.next_rec += rec
             self._sample()
@@ -198,11 +204,25 @@ class LoadTest:
             return "non-finite stress or kinetic energy"
         # energy conservation: kinetic energy can never exceed the initial one plus the loading's work
         # (healthy runs stay below 2 % of it; an explicit-integration instability exceeds it at once)
-        if ke > self.ke0 + max(self.work, 0.0) and ke > 1e-12:
-            return f"kinetic energy {ke:.3g} J exceeds the work put in, {self.ke0 + max(self.work, 0.0):.3g} J"
-        d = np.abs(self.sc.pos - self.centre).max()
-        if not math.isfinite(d) or d > ESCAPE_FACTOR * self.size:
-            return f"a sphere is {d / self.size:.1f} specimen sizes from the centre"
+        put_in = self.ke0 + max(self.work, 0.0) + max(self.work_ext, 0.0)
+        if ke > put_in and ke > 1e-12:
+            return f"kinetic energy {ke:.3g} J exceeds the work put in, {put_in:.3g} J"
+        sc = self.sc
+        far = np.abs(sc.pos - self.centre).max(axis=1)
+        d = far.max()
+        if not math.isfinite(d):
+            return "a sphere has a non-finite position"
+        if d > ESCAPE_FACTOR * self.size:
+            # a sphere the specimen has shed (no interaction left: debris flying off a broken
+            # specimen at a finite speed) is not a blow-up; an attached one this far away is
+            live = sc.state[: sc.n_act] != 0
+            attached = np.zeros(sc.n, dtype=bool)
+            attached[sc.ia[: sc.n_act][live]] = True
+            attached[sc.ib[: sc.n_act][live]] = True
+            da = far[attached].max() if attached.any() else 0.0
+            if da > ESCAPE_FACTOR * self.size:
+                return f"a sphere is {da / self.size:.1f} specimen sizes from the centre"
+            self.shed = int(np.count_nonzero(~attached & (far > ESCAPE_FACTOR * self.size)))
         return ""
 
     # ------------------------------------------------------------------ output
@@ -224,6 +244,7 @@ class LoadTest:
             broken_tensile=bt, broken_shear=bs, stress_area=self.area, stress_area_method=self.area_note,
             gauge_length=self.h0, threads=numba.get_num_threads(),
             resumed_at_step=self.resumed_at, kinetic_energy_initial=self.ke0, jcfpm_version=__version__,
+            spheres_shed=int(getattr(self, "shed", 0)),
         )
         out_attrs.update(self.result_attrs())
         inv = self.inv
@@ -242,7 +263,7 @@ class LoadTest:
 
     # ------------------------------------------------------------------ checkpoints
     STATE_SCALARS = ("compat", "area", "area_note", "h0", "next_rec", "peak", "wall_s", "setup_s", "jit_s",
-                     "ke0", "work", "size")
+                     "ke0", "work", "work_ext", "size")
     STATE_ARRAYS = ("inv", "centre", "pos0")
 
     def checkpoint_state(self):

@@ -68,6 +68,29 @@ class LateralGauge:
             self.rho0 = {k: float(rho[v].mean()) for k, v in self.ids.items()}
         self.n_band = self.count("band")
 
+    @property
+    def reference(self):
+        """The reference widths / radii [m] that strains are measured from (checkpointed)."""
+        if self.shape == "box":
+            return np.array(self.w0["band"] + self.w0["full"])
+        return np.array([self.rho0["band"], self.rho0["full"]])
+
+    @reference.setter
+    def reference(self, ref):
+        ref = [float(x) for x in ref]
+        if self.shape == "box":
+            self.w0 = {"band": ref[:2], "full": ref[2:]}
+        else:
+            self.rho0 = {"band": ref[0], "full": ref[1]}
+
+    def rebase(self, pos):
+        """Measure strains from the current positions ``pos`` on (the same spheres)."""
+        if self.shape == "box":
+            self.w0 = {k: self._widths(pos, k) for k in ("band", "full")}
+        else:
+            self.rho0 = {k: float(np.hypot(pos[v, 0] - self.axis[0], pos[v, 1] - self.axis[1]).mean())
+                         for k, v in self.ids.items()}
+
     def count(self, which):
         if self.shape == "box":
             i = 3 if which == "band" else 1

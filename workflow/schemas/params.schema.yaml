@@ -98,6 +98,7 @@ properties:
     enum:
     - uniaxial
     - tension
+    - confined
     default: uniaxial
     description: test scene [-]
   strain_rate:
@@ -126,6 +127,12 @@ properties:
     default: false
     description: 'Yade''s conventions where jcfpm differs: stress area (approxSectionArea),
       gauge length L0, and a bond broken in shear keeps the bond friction angle [-]'
+  confining_pressure:
+    type: number
+    minimum: 0.0
+    maximum: 1000000000.0
+    default: 0.0
+    description: lateral confining pressure of the confined scene (sigma_3) [Pa]
   law:
     type: string
     enum:
