@@ -14,7 +14,8 @@ Interactions (capacity m, ``n_act`` used): the arrays the contact law declares
 ``normal`` (m,3) [-], and the last force on b ``force`` (m,3) [N] with the penetration
 ``pen`` [m]).  The first ``n_bonds`` slots are the bonds made at step 0 (pairs within
 ``law.bond_range`` (Ra+Rb), thesis eq. 4.3); they never move, so ``broken_mode`` /
-``broken_step`` (n_bonds,) record each bond's fate.
+``broken_step`` (n_bonds,) record each bond's fate, and ``crack_point`` (n_bonds, 3) [m],
+``crack_normal`` (n_bonds, 3) and ``crack_energy`` (n_bonds,) [J] its rupture (written by the law).
 """
 from __future__ import annotations
 
@@ -71,7 +72,16 @@ class Scene:
         self.n_act = nb
         self.broken_mode = np.zeros(nb, dtype=np.int8)
         self.broken_step = np.full(nb, -1, dtype=np.int32)
+        self._alloc_cracks()
         self.rebuild_csr()
+
+    def _alloc_cracks(self):
+        """Per-bond rupture records the law writes when bond k breaks: contact point (n_bonds, 3) [m],
+        unit normal (n_bonds, 3) [-], elastic energy held (n_bonds,) [J] (NaN / 0 while intact)."""
+        nb = self.n_bonds
+        self.crack_point = np.full((nb, 3), np.nan)
+        self.crack_normal = np.full((nb, 3), np.nan)
+        self.crack_energy = np.zeros(nb)
 
     def _alloc(self, cap):
         for name, (shape, dtype) in self.law.INTER_ARRAYS.items():
@@ -198,6 +208,8 @@ class Scene:
                 self.has_ext = bool(v)
             else:
                 setattr(self, k, int(v) if isinstance(v, (np.integer, int)) else float(v))
+        if "crack_point" not in arrays:  # a checkpoint written before the rupture records
+            self._alloc_cracks()
         return self
 
     # ------------------------------------------------------------------ summaries

@@ -131,9 +131,23 @@ def _zero(force, pen_out, k):
     pen_out[k] = 0.0
 
 
+@njit(**JIT_FLAGS)
+def _record_crack(k, pos, a, ra, pen, nx, ny, nz, energy, crack_point, crack_normal, crack_energy):
+    """Write the rupture record of bond k (contact point, normal, energy) into its own slots."""
+    lever = ra - 0.5 * pen
+    crack_point[k, 0] = pos[a, 0] + lever * nx
+    crack_point[k, 1] = pos[a, 1] + lever * ny
+    crack_point[k, 2] = pos[a, 2] + lever * nz
+    crack_normal[k, 0] = nx
+    crack_normal[k, 1] = ny
+    crack_normal[k, 2] = nz
+    crack_energy[k] = energy
+
+
 @njit(**PAR_FLAGS)
 def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
-                       radius, dt, mat, step, n_bonds, broken_mode, broken_step, force, pen_out):
+                       radius, dt, mat, step, n_bonds, broken_mode, broken_step, crack_point, crack_normal,
+                       crack_energy, force, pen_out):
     """Evaluate the JCFPM law on interactions ``0..n_act-1`` (one step).
 
     One material: ``kn``, ``ks`` (eq. 4.4-4.5), ``fn_max = t A``, ``fs_max = c A`` and
@@ -142,7 +156,13 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     by memory traffic.  Updates each interaction's own state (``state``, ``shear``
     (m,3) [N], ``normal`` (m,3), ``dmax`` [m], breakage records of bonds
     ``k < n_bonds``) and writes its force on b, ``force`` (m,3) [N], and the
-    penetration ``pen_out`` [m] (lever arm of sphere i: ``R_i - pen/2``).  Each
+    penetration ``pen_out`` [m] (lever arm of sphere i: ``R_i - pen/2``).  When bond
+    ``k < n_bonds`` breaks it also records, in its own slot, the contact point
+    ``crack_point[k]`` [m] (Yade's ScGeom contact point ``xa + (Ra - pen/2) n``), the
+    normal ``crack_normal[k]`` (unit, a to b) and ``crack_energy[k]`` [J], the elastic
+    energy it held, ``1/2 kn D^2 + 1/2 |Fs|^2 / ks`` (D at rupture; Fs the stored shear
+    force for a tensile rupture, the shear force capped at the Mohr-Coulomb limit for a
+    shear rupture); these writes only read values the force computation has made.  Each
     iteration touches only its own interaction: no shared writes, so the result does
     not depend on thread scheduling.  ``mat``: :func:`material`.
     """
@@ -187,6 +207,9 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 if k < n_bonds:
                     broken_mode[k] = MODE_TENSILE
                     broken_step[k] = step
+                    _record_crack(k, pos, a, ra, pen, nx, ny, nz, 0.5 * knk * d * d
+                                  + 0.5 * (shear[k, 0] ** 2 + shear[k, 1] ** 2 + shear[k, 2] ** 2) / ksk,
+                                  crack_point, crack_normal, crack_energy)
                 _zero(force, pen_out, k)
                 continue
         fn = knk * d
@@ -269,6 +292,9 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 if k < n_bonds:
                     broken_mode[k] = MODE_SHEAR
                     broken_step[k] = step
+                    _record_crack(k, pos, a, ra, pen, nx, ny, nz,
+                                  0.5 * knk * d * d + 0.5 * (sx * sx + sy * sy + sz * sz) / ksk,
+                                  crack_point, crack_normal, crack_energy)
                 if d < 0.0:
                     state[k] = DEAD
                     _zero(force, pen_out, k)
@@ -363,7 +389,7 @@ GROW = 2
 @njit(**JIT_FLAGS)
 def run_steps(n_steps, step0, n_act, n_bonds, n_csr,
               ia, ib, state, init_d, dmax, shear, normal, force, pen,
-              broken_mode, broken_step, ptr, ent, cand_a, cand_b, cand_link, flag,
+              broken_mode, broken_step, crack_point, crack_normal, crack_energy, ptr, ent, cand_a, cand_b, cand_link, flag,
               pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref, disp2,
               dt, damping, mat, rebuild_disp2):
     """Advance ``n_steps`` steps from step number ``step0`` without returning to Python.
@@ -385,7 +411,8 @@ def run_steps(n_steps, step0, n_act, n_bonds, n_csr,
                 return s, GROW, n_act
             n_act = r
         interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
-                           radius, dt, mat, step0 + s, n_bonds, broken_mode, broken_step, force, pen)
+                           radius, dt, mat, step0 + s, n_bonds, broken_mode, broken_step, crack_point,
+                           crack_normal, crack_energy, force, pen)
         gather_forces(n, ptr, ent, force, normal, pen, radius, f, t)
         if n_act > n_csr:
             add_tail_forces(n_csr, n_act, ia, ib, force, normal, pen, radius, f, t)
@@ -430,7 +457,8 @@ def advance(sc, n_steps, damping):
     """One call of :func:`run_steps` on scene ``sc``: ``(steps_done, code, n_act)``."""
     return run_steps(n_steps, sc.step, sc.n_act, sc.n_bonds, sc.n_csr,
                      sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
-                     sc.force, sc.pen, sc.broken_mode, sc.broken_step, sc.ptr, sc.ent,
+                     sc.force, sc.pen, sc.broken_mode, sc.broken_step, sc.crack_point, sc.crack_normal,
+                     sc.crack_energy, sc.ptr, sc.ent,
                      sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
                      sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia,
                      sc.fixed, sc.f_ext, sc.has_ext, sc.f, sc.t, sc.pos_ref, sc.disp2,
@@ -442,7 +470,8 @@ def compute_forces(sc, step=0):
     anything (updates the interactions' own state)."""
     interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
                        sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
-                       sc.broken_mode, sc.broken_step, sc.force, sc.pen)
+                       sc.broken_mode, sc.broken_step, sc.crack_point, sc.crack_normal, sc.crack_energy,
+                       sc.force, sc.pen)
     gather_forces(sc.n, sc.ptr, sc.ent, sc.force, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
     if sc.n_act > sc.n_csr:
         add_tail_forces(sc.n_csr, sc.n_act, sc.ia, sc.ib, sc.force, sc.normal, sc.pen, sc.radius, sc.f, sc.t)

@@ -203,3 +203,60 @@ def test_new_contact_uses_the_residual_angle_under_both_rules():
         fn = sc.kn[0] * (sc.radius[0] + sc.radius[1] - np.linalg.norm(sc.pos[1] - sc.pos[0]) - sc.init_d[0])
         assert fn > 0 and d > -1e-9
         assert np.linalg.norm(sc.shear[0]) == pytest.approx(fn * math.tan(math.radians(phi_c)), rel=1e-9)
+
+
+def test_rupture_records_contact_point_normal_and_energy():
+    # tension: a bond broken at t A holds (t A)^2 / (2 kn); contact point and normal at rupture
+    sc = pair(2 * R)
+    t = sc.params["tensile_strength"]
+    area = math.pi * R ** 2
+    kn, ks = sc.kn[0], sc.ks[0]
+    d_t = t * area / kn
+    assert np.all(np.isnan(sc.crack_point)) and sc.crack_energy[0] == 0.0
+    sc.pos[1] = [2 * R + d_t * (1 + 1e-9), 0.0, 0.0]
+    sc.compute_forces(step=5)
+    assert sc.broken_mode[0] == contact.MODE_TENSILE
+    assert sc.crack_energy[0] == pytest.approx((t * area) ** 2 / (2 * kn), rel=1e-8)
+    np.testing.assert_allclose(sc.crack_normal[0], [1.0, 0.0, 0.0], atol=1e-15)
+    # Yade's contact point: xa + (Ra - pen/2) n, the middle of the gap
+    np.testing.assert_allclose(sc.crack_point[0], [R + 0.5 * d_t * (1 + 1e-9), 0.0, 0.0], rtol=1e-12)
+    # ... with the stored shear force added: + |Fs|^2 / (2 ks)
+    sc = pair(2 * R)
+    sc.pos[1] = [2 * R + d_t * (1 + 1e-9), 0.0, 0.0]
+    sc.shear[0] = [0.0, 0.1 * t * area, 0.0]
+    sc.compute_forces()
+    assert sc.crack_energy[0] == pytest.approx((t * area) ** 2 / (2 * kn) + (0.1 * t * area) ** 2 / (2 * ks),
+                                               rel=1e-8)
+    # shear: normal part plus the shear force capped at the Mohr-Coulomb limit
+    p = validate_params({})
+    sc, fn = _compressed_pair_with_shear(0.0)
+    cap = fn * math.tan(math.radians(p["friction_deg"])) + p["cohesion"] * area
+    sc.shear[0] = [0.0, cap * (1 + 1e-9), 0.0]
+    sc.compute_forces(step=3)
+    assert sc.broken_mode[0] == contact.MODE_SHEAR
+    assert sc.crack_energy[0] == pytest.approx(0.5 * fn ** 2 / kn + 0.5 * cap ** 2 / ks, rel=1e-9)
+    np.testing.assert_allclose(sc.crack_normal[0], [1.0, 0.0, 0.0], atol=1e-15)
+    assert sc.crack_point[0, 0] == pytest.approx(R - 0.5e-6, rel=1e-12)  # middle of the 1 µm overlap
+
+
+def test_events_account_for_every_crack_and_cluster_by_yade_windows():
+    from jcfpm.acoustic import cluster_events, magnitude
+
+    r = 1e-3
+    young, rho, dt = 17e9, 2400.0, 1e-8
+    vp = math.sqrt(young / rho)
+    win_steps = int(math.floor(5 * 2 * r / (vp * dt)))
+    # three cracks close together in quick succession, one far away, one close but after the window
+    pos = np.array([[0, 0, 0], [3 * r, 0, 0], [6 * r, 0, 0], [0, 0, 50 * r], [0, 0, 0]], float)
+    steps = np.array([0, 1, 2, 2, 3 + win_steps])
+    cracks = {"step": steps, "time": steps * dt, "strain": steps * 1e-6, "position": pos,
+              "energy": np.full(5, 1e-5), "area": np.full(5, math.pi * r * r), "window_radius": np.full(5, 2 * r)}
+    ev, idx = cluster_events(cracks, young, rho, dt)
+    np.testing.assert_array_equal(idx, [0, 0, 0, 1, 2])
+    np.testing.assert_array_equal(ev["n_cracks"], [3, 1, 1])
+    assert ev["n_cracks"].sum() == len(steps)
+    np.testing.assert_allclose(ev["position"][0], [3 * r, 0, 0])
+    assert ev["magnitude"][0] == pytest.approx(2 / 3 * math.log10(3e-5) - 3.2)
+    assert np.isnan(magnitude([0.0]))[0]
+    ev1, idx1 = cluster_events(cracks, young, rho, dt, cluster=False)
+    assert len(ev1["step"]) == 5
