@@ -183,7 +183,7 @@ HISTORY_NAMES = {
 FINAL_UNITS = {
     "positions": "m", "velocities": "m s-1", "radii": "m", "bond_ids": "1", "bond_broken": "1",
     "bond_mode": "1", "bond_break_step": "1", "bond_break_strain": "1",
-    "bottom_layer": "1", "top_layer": "1", "positions0": "m",
+    "bottom_layer": "1", "top_layer": "1", "positions0": "m", "sphere_damage": "1",
 }
 #: CF flag attributes of the bond state datasets
 FLAGS = {
@@ -291,6 +291,26 @@ def write_run(path, result, extra_attrs=None):
                 if k in FLAGS:
                     d.attrs["flag_values"] = np.asarray(FLAGS[k][0], dtype=d.dtype)
                     d.attrs["flag_meanings"] = FLAGS[k][1]
+            _write_records(f, result)
+
+
+def _write_records(f, result):
+    """Groups ``cracks`` (one row per rupture) and ``events`` (acoustic-emission events) of
+    :mod:`jcfpm.acoustic`, with units, flag meanings and the clustering parameters as attributes."""
+    from .acoustic import CRACK_FLAGS, CRACK_UNITS, EVENT_UNITS
+
+    for name, units in (("cracks", CRACK_UNITS), ("events", EVENT_UNITS)):
+        if name not in result:
+            continue
+        g = f.create_group(name)
+        for k, v in result[name].items():
+            d = g.create_dataset(k, data=np.asarray(v), compression="gzip" if np.size(v) > 1024 else None)
+            d.attrs["units"] = units.get(k, "1")
+            if name == "cracks" and k in CRACK_FLAGS:
+                d.attrs["flag_values"] = np.asarray(CRACK_FLAGS[k][0], dtype=d.dtype)
+                d.attrs["flag_meanings"] = CRACK_FLAGS[k][1]
+        for k, v in result.get(name + "_attrs", {}).items():
+            g.attrs[k] = _attr_value(v)
 
 
 def read_run(path, final=False):
@@ -314,6 +334,11 @@ def read_run(path, final=False):
             if final:
                 out["final"] = {k: f["final"][k][...] for k in f["final"]}
                 units.update({f"final/{k}": dataset_units(f["final"][k]) for k in f["final"]})
+                for name in ("cracks", "events"):  # jcfpm.acoustic; absent from older run files
+                    if name in f:
+                        out[name] = {k: f[name][k][...] for k in f[name]}
+                        out[name + "_attrs"] = _read_attrs(f[name])
+                        units.update({f"{name}/{k}": dataset_units(f[name][k]) for k in f[name]})
             out["units"] = units
     except (OSError, KeyError) as e:
         raise InputError(f"{path}: unreadable or truncated HDF5 file ({e})") from None

@@ -258,8 +258,14 @@ class LoadTest:
             bond_break_strain=strain_at_steps(sc.broken_step, hist), positions0=self.pos0,
         )
         final.update(self.final_arrays())
+        from ..acoustic import run_records
+
+        cracks, events, events_attrs, per_sphere = run_records(self)
+        final.update(per_sphere)
+        out_attrs.update(n_cracks=len(cracks["step"]), n_events=len(events["step"]))
         history = {k: np.asarray(v) for k, v in hist.items()}
-        return dict(attrs=out_attrs, params=dict(self.params), history=history, final=final)
+        return dict(attrs=out_attrs, params=dict(self.params), history=history, final=final, cracks=cracks,
+                    events=events, events_attrs=events_attrs)
 
     # ------------------------------------------------------------------ checkpoints
     STATE_SCALARS = ("compat", "area", "area_note", "h0", "next_rec", "peak", "wall_s", "setup_s", "jit_s",

@@ -1,0 +1,212 @@
+"""Cracks as data: the rupture table of a run and its acoustic-emission events.
+
+Cracks (:func:`crack_table`)
+    one row per bond rupture, in the order they happened (step, then bond index within a
+    step): ``step``, ``time`` [s] (= step dt, the state the law saw), ``strain`` [-] (the
+    rupture step interpolated on the history), ``position`` (n, 3) [m] (the contact point at
+    rupture, Yade's ScGeom ``xa + (Ra - pen/2) n``), ``normal`` (n, 3) (unit, from
+    ``sphere_ids[:, 0]`` to ``sphere_ids[:, 1]``, at rupture), ``mode`` (1 tensile, 2 shear),
+    ``energy`` [J] (elastic energy the bond held when it broke, ``1/2 kn D^2 + 1/2 |Fs|^2/ks``,
+    written by the law kernel), ``area`` [m^2] (bond area ``pi min(Ra, Rb)^2``),
+    ``sphere_ids`` (n, 2) (input indices), ``bond`` (index into ``final/bond_ids``) and
+    ``event`` (row of the ``events`` table).  This is Yade's ``recordCracks`` file
+    (Law2_ScGeom_JCFpmPhys_JointedCohesiveFrictionalPM: iter, time, contact point, type,
+    size, normal, energy), with the bond area for Yade's size ``(R1+R2)/2``.
+
+Acoustic-emission events (:func:`cluster_events`), Yade's ``recordMoments`` clustering
+(Caulk 2018, after Hazzard & Damjanac 2013; Yade's JointedCohesiveFrictionalPM.cpp,
+``checkForCluster`` / ``computeTemporalWindow`` / ``computeCentroid``):
+
+- spatial window of a crack: ``momentRadiusFactor (Ra + Rb)``, Yade's default factor 5
+  (``avgDiameter * momentRadiusFactor`` in checkForCluster, avgDiameter = R1 + R2);
+- temporal window of an event: the steps a P wave needs to cross the spatial window of its
+  first crack, ``floor(window / (sqrt(E/rho) dt))`` (computeTemporalWindow); the window
+  restarts at every crack that joins the event (``elapsedIter = 1`` in clusterInteractions),
+  so an event closes that many steps after its last crack;
+- a new crack joins an open event when its contact point lies within its spatial window of
+  the contact point of one of the event's cracks (``clusterMoments``, default on; with it off
+  every crack is its own event).  Where two open events qualify, Yade takes the one it meets
+  first in its interaction container; here the event of the nearest such crack;
+- centroid: the mean contact point of the event's cracks (computeCentroid).
+
+Event columns: ``step``, ``time`` [s], ``strain`` [-] (of its first crack; Yade's
+``beginTime``), ``end_step`` (its last crack), ``position`` (n, 3) [m] (centroid),
+``n_cracks``, ``energy`` [J] (sum of its cracks' ``energy``) and ``magnitude``
+``M = 2/3 log10(E [J]) - 3.2`` (the energy-magnitude relation log10 E = 1.5 M + 4.8 of
+Gutenberg & Richter / Kanamori, as Hazzard & Damjanac 2013 use it).  Two differences from
+Yade's moment file, both stated: Yade's energy is the largest change of the strain energy of
+the interactions around the event during its window (tracking that needs every
+interaction's energy at every step), here it is the energy the broken bonds held, recorded
+per bond by the law kernel; and Yade's code takes the natural logarithm (``log`` in
+computeClusteredMoment) where the relation has log10.  Sum of ``n_cracks`` = number of
+cracks, which is what Yade's scripts/checks-and-tests/checks/checkJCFpm.py asserts.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: Yade's defaults (Law2_ScGeom_JCFpmPhys_JointedCohesiveFrictionalPM)
+MOMENT_RADIUS_FACTOR = 5.0
+CLUSTER_MOMENTS = True
+
+CRACK_UNITS = {"step": "1", "time": "s", "strain": "1", "position": "m", "normal": "1", "mode": "1",
+               "energy": "J", "area": "m2", "sphere_ids": "1", "bond": "1", "event": "1"}
+EVENT_UNITS = {"step": "1", "end_step": "1", "time": "s", "strain": "1", "position": "m", "n_cracks": "1",
+               "energy": "J", "magnitude": "1"}
+CRACK_FLAGS = {"mode": ([1, 2], "broken_in_tension broken_in_shear")}
+
+
+def magnitude(energy):
+    """Event magnitude ``M = 2/3 log10(E) - 3.2`` [-] of energies [J] (NaN where E <= 0)."""
+    e = np.asarray(energy, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(e > 0, (2.0 / 3.0) * np.log10(np.where(e > 0, e, 1.0)) - 3.2, np.nan)
+
+
+def crack_table(broken_mode, broken_step, crack_point, crack_normal, crack_energy, ia, ib, radius, order, dt,
+                strain_of_steps):
+    """The ``cracks`` rows (module docstring) from the scene's per-bond records.
+
+    ia, ib, radius: stored order (the first ``len(broken_mode)`` interaction slots are the bonds);
+    order: input index of each stored sphere; strain_of_steps: steps -> strain [-]."""
+    nb = len(broken_mode)
+    k = np.flatnonzero(broken_mode != 0)
+    steps = broken_step[k].astype(np.int64)
+    srt = np.lexsort((k, steps))
+    k, steps = k[srt], steps[srt]
+    a, b = ia[:nb][k], ib[:nb][k]
+    rmin = np.minimum(radius[a], radius[b])
+    return {
+        "step": steps,
+        "time": steps * float(dt),
+        "strain": np.asarray(strain_of_steps(steps), dtype=float),
+        "position": crack_point[k].copy(),
+        "normal": crack_normal[k].copy(),
+        "mode": broken_mode[k].astype(np.int8),
+        "energy": crack_energy[k].copy(),
+        "area": np.pi * rmin * rmin,
+        "sphere_ids": np.stack([order[a], order[b]], 1).astype(np.int32),
+        "bond": k.astype(np.int64),
+        "window_radius": (radius[a] + radius[b]),  # R1 + R2 (not written; for cluster_events)
+    }
+
+
+def cluster_events(cracks, young, density, dt, radius_factor=MOMENT_RADIUS_FACTOR, cluster=CLUSTER_MOMENTS):
+    """Cluster the cracks (in order) into events (module docstring).
+
+    cracks: :func:`crack_table`'s dict (``window_radius`` = Ra + Rb [m] per crack, else the mean
+    of ``sqrt(area/pi)`` doubled); young [Pa], density [kg/m^3], dt [s].
+    Returns ``(events dict, event index of each crack)``."""
+    n = len(cracks["step"])
+    pos = np.asarray(cracks["position"], dtype=float).reshape(-1, 3)
+    steps = np.asarray(cracks["step"], dtype=np.int64)
+    rsum = cracks.get("window_radius")
+    if rsum is None:
+        rsum = 2.0 * np.sqrt(np.asarray(cracks["area"], dtype=float) / np.pi)
+    window = radius_factor * np.asarray(rsum, dtype=float)  # spatial window [m]
+    vp = math.sqrt(young / density)  # P-wave speed of the material [m/s]
+    t_win = np.floor(window / (vp * dt)).astype(np.int64)  # temporal window [steps]
+    ev = np.full(n, -1, dtype=np.int64)
+    first, last, length = [], [], []  # per event: first crack, last crack step, temporal window
+    members = []
+    open_ev = []
+    for i in range(n):
+        s = steps[i]
+        open_ev = [e for e in open_ev if s - last[e] < length[e]]
+        join = -1
+        if cluster and open_ev:
+            cand = np.concatenate([members[e] for e in open_ev])
+            d = np.sqrt(np.sum((pos[cand] - pos[i]) ** 2, axis=1))
+            ok = d < window[i]
+            if ok.any():
+                join = int(ev[cand[np.flatnonzero(ok)[np.argmin(d[ok])]]])
+        if join < 0:
+            join = len(first)
+            first.append(i)
+            last.append(s)
+            length.append(int(t_win[i]))
+            members.append(np.array([i], dtype=np.int64))
+            open_ev.append(join)
+        else:
+            last[join] = s
+            members[join] = np.append(members[join], i)
+        ev[i] = join
+    m = len(first)
+    n_cracks = np.bincount(ev, minlength=m).astype(np.int64) if n else np.zeros(0, np.int64)
+    energy = np.bincount(ev, weights=np.asarray(cracks["energy"], float), minlength=m) if n else np.zeros(0)
+    centroid = np.zeros((m, 3))
+    for c in range(3):
+        if n:
+            centroid[:, c] = np.bincount(ev, weights=pos[:, c], minlength=m) / np.maximum(n_cracks, 1)
+    fi = np.asarray(first, dtype=np.int64)
+    events = {
+        "step": steps[fi] if m else np.zeros(0, np.int64),
+        "end_step": np.asarray(last, dtype=np.int64),
+        "time": np.asarray(cracks["time"], float)[fi] if m else np.zeros(0),
+        "strain": np.asarray(cracks["strain"], float)[fi] if m else np.zeros(0),
+        "position": centroid,
+        "n_cracks": n_cracks,
+        "energy": energy,
+        "magnitude": magnitude(energy),
+    }
+    return events, ev
+
+
+def event_attrs(young, density, dt, radius_factor=MOMENT_RADIUS_FACTOR, cluster=CLUSTER_MOMENTS):
+    """Attributes of the ``events`` group: the clustering parameters and the magnitude formula."""
+    return {"moment_radius_factor": float(radius_factor), "cluster_moments": bool(cluster),
+            "p_wave_speed": math.sqrt(young / density), "p_wave_speed_units": "m s-1",
+            "magnitude_formula": "M = 2/3 log10(energy / J) - 3.2 (Hazzard & Damjanac 2013)",
+            "energy_definition": "sum of the elastic energy the event's bonds held when they broke",
+            "clustering": "Yade recordMoments: within moment_radius_factor (Ra+Rb) of a crack of an open event; "
+                          "an event stays open floor(window / (p_wave_speed dt)) steps after its last crack"}
+
+
+def gutenberg_richter(mags, bin_width=0.1):
+    """Magnitude-frequency fit: ``dict(mc, b, b_err, a, n)`` with the maximum-likelihood b-value of
+    Aki (1965) above the completeness magnitude ``mc`` (maximum curvature: the most populated
+    ``bin_width`` bin), ``b = log10(e) / (mean(M >= mc) - mc)``, its error ``b / sqrt(n)``, and
+    ``a = log10 N(>= mc) + b mc``."""
+    m = np.asarray(mags, float)
+    m = m[np.isfinite(m)]
+    if len(m) < 2:
+        return {"mc": float("nan"), "b": float("nan"), "b_err": float("nan"), "a": float("nan"), "n": len(m)}
+    edges = np.arange(np.floor(m.min() / bin_width) * bin_width, m.max() + 2 * bin_width, bin_width)
+    hist, _ = np.histogram(m, edges)
+    mc = float(edges[int(np.argmax(hist))])
+    sel = m[m >= mc]
+    dm = float(np.mean(sel) - mc)
+    b = math.log10(math.e) / dm if dm > 0 else float("nan")
+    return {"mc": mc, "b": b, "b_err": b / math.sqrt(len(sel)), "a": math.log10(len(sel)) + b * mc, "n": len(sel)}
+
+
+def sphere_damage(broken_mode, ia, ib, n, inv):
+    """Per sphere (input order): tensile and shear ruptures of its bonds, initial bonds, and Yade's
+    damage index (broken / initial bonds, JCFpmState.damageIndex; 0 for a sphere without bonds)."""
+    nb = len(broken_mode)
+    a, b = ia[:nb], ib[:nb]
+    out = {}
+    for name, m in (("sphere_broken_tensile", 1), ("sphere_broken_shear", 2)):
+        sel = broken_mode == m
+        out[name] = (np.bincount(a[sel], minlength=n) + np.bincount(b[sel], minlength=n))[inv].astype(np.int32)
+    init = (np.bincount(a, minlength=n) + np.bincount(b, minlength=n))[inv].astype(np.int32)
+    out["sphere_bonds_initial"] = init
+    brk = out["sphere_broken_tensile"] + out["sphere_broken_shear"]
+    out["sphere_damage"] = np.where(init > 0, brk / np.maximum(init, 1), 0.0)
+    return out
+
+
+def run_records(test):
+    """``(cracks, events, events attrs, per-sphere arrays)`` of a running or finished test."""
+    from .scenes.base import strain_at_steps
+
+    sc, p = test.sc, test.params
+    cr = crack_table(sc.broken_mode, sc.broken_step, sc.crack_point, sc.crack_normal, sc.crack_energy,
+                     sc.ia, sc.ib, sc.radius, sc.order, sc.dt, lambda s: strain_at_steps(s, test.hist))
+    events, ev = cluster_events(cr, p["young"], p["density"], sc.dt)
+    cr.pop("window_radius")
+    cr["event"] = ev
+    return cr, events, event_attrs(p["young"], p["density"], sc.dt), sphere_damage(sc.broken_mode, sc.ia, sc.ib,
+                                                                                     sc.n, test.inv)
