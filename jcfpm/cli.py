@@ -153,6 +153,14 @@ def cmd_inspect(a):
             from .cracks import crack_figures
             for png in crack_figures(path, Path(a.cracks) if a.cracks else path.parent, f"{path.stem}_cracks"):
                 print(f"figure: {png}")
+        if a.snapshot is not None:
+            from .ae_figures import snapshot
+            full = io.read_run(path, final=True)
+            if "cracks" not in full:
+                raise InputError(f"{path}: no 'cracks' group (written before cracks were recorded): re-run it for "
+                                 "a snapshot")
+            png = Path(a.snapshot) if a.snapshot else path.with_name(f"{path.stem}_snapshot.png")
+            print(f"figure: {snapshot(full, png, color=a.snapshot_color)}")
         return 0
     pos, rad, attrs = io.read_packing(path)
     print(describe_packing(pos, rad, attrs, a.gamma))
@@ -231,6 +239,7 @@ EXAMPLES = {
     "inspect": """examples:
   jcfpm inspect run.h5 --plot                                     # summary and run.png
   jcfpm inspect run.h5 --cracks figs/                             # crack figures
+  jcfpm inspect run.h5 --snapshot out.png                         # 3D picture of the broken specimen
   jcfpm inspect pack.h5 --gamma 1.4                               # packing: count, solid fraction, coordination""",
     "calibrate": """examples:
   jcfpm calibrate --packing p1.h5 --packing p2.h5 --target ucs=13.72e6 --target strain_at_peak=0.00197 --out-dir cal
@@ -298,6 +307,11 @@ def build_parser():
     s.add_argument("--cracks", nargs="?", const="", default=None, metavar="DIR",
                    help="save the crack figures of a run, RUN_cracks_{map,curve,slice}.png and .pdf, in DIR "
                         "(without a name: beside RUN)")
+    s.add_argument("--snapshot", nargs="?", const="", default=None, metavar="PNG",
+                   help="save a 3D picture of the broken specimen (off-screen, matplotlib): spheres coloured by "
+                        "--snapshot-color, cracks as discs by mode (without a name: RUN_snapshot.png)")
+    s.add_argument("--snapshot-color", choices=("damage", "displacement"), default="damage",
+                   help="sphere colour of --snapshot")
     s.add_argument("--gamma", type=float, default=1.45, help="interaction range for the packing coordination [-]")
     s.set_defaults(func=cmd_inspect)
 

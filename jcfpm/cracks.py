@@ -165,7 +165,9 @@ def plot_displacement_slice(run, png):
 
 
 def crack_figures(run_file, outdir, prefix="cracks"):
-    """Write ``PREFIX_map``, ``PREFIX_curve`` and ``PREFIX_slice`` (PNG and PDF) in ``outdir``.
+    """Write ``PREFIX_map``, ``PREFIX_curve`` and ``PREFIX_slice`` (PNG and PDF) in ``outdir``, and from
+    the ``cracks``/``events`` groups :func:`jcfpm.ae_figures.event_figures` (``PREFIX_events``,
+    ``_gutenberg_richter``, ``_density_modes``, ``_orientation``, ``_snapshot``).
 
     Returns the PNG paths written (the PDFs lie beside them).
     """
@@ -177,4 +179,11 @@ def crack_figures(run_file, outdir, prefix="cracks"):
     else:
         print(f"{run_file}: no final/positions0 (written before it was recorded): no displacement slice; "
               "re-run the simulation for it")
+    if "cracks" in run and "events" in run:
+        from .ae_figures import event_figures
+
+        out += event_figures(run, outdir, prefix)
+    else:
+        print(f"{run_file}: no cracks/events groups (written before they were recorded): no event, "
+              "Gutenberg-Richter, per-mode density, orientation or snapshot figures; re-run the simulation for them")
     return out

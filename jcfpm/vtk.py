@@ -9,16 +9,24 @@ last sample, it writes two files in ``outdir``:
     one vertex cell per sphere, input order (point i is sphere i of the packing);
     point data ``radius`` (n,) [m], ``displacement`` (n, 3) [m] from the initial
     positions (step 0, also after a resume), ``velocity`` (n, 3) [m/s],
-    ``broken_bonds`` (n,) [-] (bonds of that sphere broken so far).
+    ``broken_bonds`` (n,) [-] (bonds of that sphere broken so far), ``broken_tensile``,
+    ``broken_shear`` (n,) [-] and ``damage`` (n,) [-] (broken / initial bonds, Yade's
+    JCFpmState.damageIndex).
 ``PREFIX_cracks_NNNNNN.vtu``
     one vertex cell per broken bond, in the order of the run file's ``final/bond_*``
-    arrays, at the contact point (middle of the overlap, or of the gap, between the
-    two spheres on the line joining their centres); point data ``mode`` (1 tensile,
-    2 shear), ``strain`` [-] at rupture (the rupture step interpolated on the
-    history), ``step`` [-] of rupture, ``bond`` [-] (index into ``final/bond_ids``),
-    ``sphere_a``, ``sphere_b`` [-] (input indices).
+    arrays, at the contact point at rupture (Yade's ScGeom contact point, the middle of
+    the overlap, or of the gap, between the two spheres, recorded by the law); point data
+    ``mode`` (1 tensile, 2 shear), ``strain`` [-] at rupture (the rupture step interpolated
+    on the history), ``step`` [-] of rupture, ``bond`` [-] (index into ``final/bond_ids``),
+    ``sphere_a``, ``sphere_b`` [-] (input indices), ``normal`` (m, 3) (unit, at rupture),
+    ``energy`` [J] (elastic energy held at rupture) and ``disc_radius`` [m] (``sqrt(A/pi)``
+    of the bond area A: glyph them as discs oriented by ``normal``).
+``PREFIX_discs_NNNNNN.vtu``
+    the same cracks as oriented discs: one polygon cell (``DISC_SIDES`` sides) per crack,
+    in the crack plane (normal ``normal``) with the bond's radius, centred on the contact
+    point; cell data ``mode``, ``step``, ``energy`` [J].
 
-NNNNNN is the step.  ``PREFIX_particles.pvd`` and ``PREFIX_cracks.pvd`` list the
+NNNNNN is the step.  ``PREFIX_particles.pvd``, ``PREFIX_cracks.pvd`` and ``PREFIX_discs.pvd`` list the
 frames with ``timestep`` = simulated time [s] (each ``DataSet`` also carries ``step``,
 ``strain`` and ``stress`` [Pa] attributes, which ParaView ignores); open one in
 ParaView to play the test.  Every file is written atomically
@@ -53,6 +61,36 @@ def write_vtu(path, points, point_data):
         meshio.write(tmp, mesh, file_format="vtu")
 
 
+#: sides of the polygon that draws a crack disc
+DISC_SIDES = 12
+
+
+def disc_polygons(centres, normals, radii, sides=DISC_SIDES):
+    """Oriented discs as polygons: ``(points (m*sides, 3), cells (m, sides))`` in the plane through
+    each centre [m] normal to each unit normal, of radius ``radii`` [m]."""
+    c = np.asarray(centres, float).reshape(-1, 3)
+    nrm = np.asarray(normals, float).reshape(-1, 3)
+    m = len(c)
+    # a unit vector perpendicular to each normal, then the second in-plane axis
+    helper = np.where(np.abs(nrm[:, [0]]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    u = np.cross(nrm, helper)
+    u /= np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
+    v = np.cross(nrm, u)
+    ang = 2.0 * np.pi * np.arange(sides) / sides
+    r = np.asarray(radii, float).reshape(-1, 1, 1)
+    pts = c[:, None, :] + r * (np.cos(ang)[None, :, None] * u[:, None, :] + np.sin(ang)[None, :, None] * v[:, None, :])
+    return pts.reshape(-1, 3), np.arange(m * sides, dtype=np.int64).reshape(m, sides)
+
+
+def write_discs(path, centres, normals, radii, cell_data):
+    """Write cracks as oriented disc polygons with ``cell_data`` (one value per disc) to a ``.vtu``."""
+    pts, cells = disc_polygons(centres, normals, radii)
+    blocks = [("polygon", cells)] if len(cells) else [("vertex", np.zeros((0, 1), dtype=np.int64))]
+    mesh = meshio.Mesh(pts, blocks, cell_data={k: [np.asarray(v)] for k, v in cell_data.items()})
+    with atomic_path(path) as tmp:
+        meshio.write(tmp, mesh, file_format="vtu")
+
+
 def write_pvd(path, frames):
     """Write a ParaView collection: ``frames`` = ``[(timestep, file name, {attr: value}), ...]``."""
     lines = ['<?xml version="1.0"?>',
@@ -77,17 +115,19 @@ def read_pvd(path):
 
 def sphere_fields(test, ref_pos):
     """Point data of the sphere file, input order: ``(positions (n,3) [m], dict)``."""
+    from .acoustic import sphere_damage
+
     sc, inv = test.sc, test.inv
-    nb = sc.n_bonds
-    broken = sc.broken_mode != 0
-    per_sphere = (np.bincount(sc.ia[:nb][broken], minlength=sc.n)
-                  + np.bincount(sc.ib[:nb][broken], minlength=sc.n))  # stored order
+    dmg = sphere_damage(sc.broken_mode, sc.ia, sc.ib, sc.n, inv)  # input order
     pos = sc.pos[inv]
     return pos, {
         "radius": sc.radius[inv],
         "displacement": pos - ref_pos,
         "velocity": sc.vel[inv],
-        "broken_bonds": per_sphere[inv].astype(np.int32),
+        "broken_bonds": (dmg["sphere_broken_tensile"] + dmg["sphere_broken_shear"]).astype(np.int32),
+        "broken_tensile": dmg["sphere_broken_tensile"],
+        "broken_shear": dmg["sphere_broken_shear"],
+        "damage": dmg["sphere_damage"],
     }
 
 
@@ -98,13 +138,8 @@ def crack_fields(test):
     sc = test.sc
     k = np.flatnonzero(sc.broken_mode != 0)
     a, b = sc.ia[k], sc.ib[k]
-    xa, xb = sc.pos[a], sc.pos[b]
-    ra, rb = sc.radius[a], sc.radius[b]
-    d = xb - xa
-    dist = np.sqrt(np.sum(d * d, axis=1))
-    # Yade's contact point: the middle of the overlap (or gap) along the centre line
-    s = (ra + 0.5 * (dist - ra - rb)) / np.maximum(dist, 1e-300)
-    pts = xa + s[:, None] * d
+    pts = sc.crack_point[k]  # recorded by the law at rupture
+    rmin = np.minimum(sc.radius[a], sc.radius[b])
     steps = sc.broken_step[k]
     return pts, {
         "mode": sc.broken_mode[k].astype(np.int32),
@@ -113,6 +148,9 @@ def crack_fields(test):
         "bond": k.astype(np.int64),
         "sphere_a": sc.order[a].astype(np.int64),
         "sphere_b": sc.order[b].astype(np.int64),
+        "normal": sc.crack_normal[k].copy(),
+        "energy": sc.crack_energy[k].copy(),
+        "disc_radius": rmin,
     }
 
 
@@ -129,7 +167,7 @@ class VtkWriter:
         self.every = int(every)
         self.ref_pos = None
         self.last_step = None
-        self.frames = {"particles": [], "cracks": []}
+        self.frames = {"particles": [], "cracks": [], "discs": []}
         self.written = []
 
     def __call__(self, test):
@@ -159,8 +197,14 @@ class VtkWriter:
             self.written.append(self.outdir / name)
             self.frames[kind].append((t, name, extra))
             write_pvd(self.pvd(kind), self.frames[kind])
+        name = f"{self.prefix}_discs_{step:06d}.vtu"
+        write_discs(self.outdir / name, cpts, cdata["normal"], cdata["disc_radius"],
+                    {"mode": cdata["mode"], "step": cdata["step"], "energy": cdata["energy"]})
+        self.written.append(self.outdir / name)
+        self.frames["discs"].append((t, name, extra))
+        write_pvd(self.pvd("discs"), self.frames["discs"])
         self.last_step = step
 
     def pvd(self, kind):
-        """Path of the collection of ``kind`` ('particles' or 'cracks')."""
+        """Path of the collection of ``kind`` ('particles', 'cracks' or 'discs')."""
         return self.outdir / f"{self.prefix}_{kind}.pvd"

@@ -57,10 +57,11 @@ def test_vtk_series_fields_and_collections(vtk_run):
     run = read_run(out, final=True)
     steps = run["history"]["step"]
     parts, cracks = read_pvd(vdir / "run_particles.pvd"), read_pvd(vdir / "run_cracks.pvd")
+    discs = read_pvd(vdir / "run_discs.pvd")
     # the .pvd lists every file, in time order, and nothing else is there
     on_disk = {p.name for p in vdir.glob("*.vtu")}
-    assert {p.name for _, p in parts} | {p.name for _, p in cracks} == on_disk
-    assert len(parts) == len(cracks) >= 3
+    assert {p.name for _, p in parts} | {p.name for _, p in cracks} | {p.name for _, p in discs} == on_disk
+    assert len(parts) == len(cracks) == len(discs) >= 3
     times = [t for t, _ in parts]
     assert times == sorted(times) and len(set(times)) == len(times)
     # frames: the first sample, every multiple of EVERY (a multiple of record_every here), the last sample
@@ -76,7 +77,8 @@ def test_vtk_series_fields_and_collections(vtk_run):
     for m in (first, last):
         assert m.points.shape == (n, 3)
         assert [(c.type, c.data.shape) for c in m.cells] == [("vertex", (n, 1))]
-        assert sorted(m.point_data) == ["broken_bonds", "displacement", "radius", "velocity"]
+        assert sorted(m.point_data) == ["broken_bonds", "broken_shear", "broken_tensile", "damage", "displacement",
+                                        "radius", "velocity"]
         assert m.point_data["displacement"].shape == (n, 3) and m.point_data["velocity"].shape == (n, 3)
         assert m.point_data["broken_bonds"].shape == (n,)
         np.testing.assert_array_equal(m.point_data["radius"], rad)  # input order
@@ -95,8 +97,26 @@ def test_vtk_series_fields_and_collections(vtk_run):
     assert len(broken) > 10
     per_sphere = np.bincount(fin["bond_ids"][broken].ravel(), minlength=n)
     np.testing.assert_array_equal(last.point_data["broken_bonds"], per_sphere)
+    np.testing.assert_allclose(last.point_data["damage"], fin["sphere_damage"])
+    np.testing.assert_array_equal(last.point_data["broken_tensile"], fin["sphere_broken_tensile"])
     c = _read(cracks[-1][1])
-    assert sorted(c.point_data) == ["bond", "mode", "sphere_a", "sphere_b", "step", "strain"]
+    assert sorted(c.point_data) == ["bond", "disc_radius", "energy", "mode", "normal", "sphere_a", "sphere_b",
+                                    "step", "strain"]
+    # the crack points and normals are the run file's rupture records
+    cr = run["cracks"]
+    rows = np.argsort(cr["bond"])
+    np.testing.assert_array_equal(c.points, cr["position"][rows])
+    np.testing.assert_array_equal(c.point_data["normal"], cr["normal"][rows])
+    np.testing.assert_array_equal(c.point_data["energy"], cr["energy"][rows])
+    dsc = meshio.read(discs[-1][1])
+    from jcfpm.vtk import DISC_SIDES
+    assert [(b.type, b.data.shape) for b in dsc.cells] == [("polygon", (len(broken), DISC_SIDES))]
+    np.testing.assert_array_equal(dsc.cell_data["mode"][0], fin["bond_mode"][broken])
+    # each disc lies in its crack's plane, at the bond radius from the contact point
+    ring = dsc.points.reshape(len(broken), DISC_SIDES, 3) - c.points[:, None, :]
+    assert np.abs(np.einsum("mkj,mj->mk", ring, c.point_data["normal"])).max() < 1e-12
+    np.testing.assert_allclose(np.linalg.norm(ring, axis=2), np.repeat(c.point_data["disc_radius"][:, None],
+                                                                        DISC_SIDES, 1), rtol=1e-12)
     assert c.points.shape == (len(broken), 3)
     np.testing.assert_array_equal(c.point_data["bond"], broken)
     np.testing.assert_array_equal(c.point_data["mode"], fin["bond_mode"][broken])
@@ -139,7 +159,9 @@ def test_crack_figures_from_run_file(vtk_run, tmp_path, capsys):
 
     d, out, pos, rad = vtk_run
     pngs = crack_figures(out, tmp_path / "fig", "cracks_test")
-    assert [p.name for p in pngs] == ["cracks_test_map.png", "cracks_test_curve.png", "cracks_test_slice.png"]
+    assert [p.name for p in pngs] == [f"cracks_test_{n}.png" for n in ("map", "curve", "slice", "events",
+                                                                        "gutenberg_richter", "density_modes",
+                                                                        "orientation", "snapshot")]
     for p in pngs:
         assert p.stat().st_size > 5000 and p.with_suffix(".pdf").stat().st_size > 1000
     # through the CLI, beside the run file by default
@@ -160,4 +182,5 @@ def test_crack_figures_from_run_file(vtk_run, tmp_path, capsys):
     old.write_bytes(out.read_bytes())
     with h5py.File(old, "a") as f:
         del f["final/positions0"]
+        del f["cracks"], f["events"]
     assert [p.name for p in crack_figures(old, tmp_path / "fig", "old")] == ["old_map.png", "old_curve.png"]

@@ -103,7 +103,7 @@ def slice_files():
             for p in packing_files()]
 
 
-CRACK_FIGURES = ["map", "curve", "slice"]
+CRACK_FIGURES = ["map", "curve", "slice", "events", "gutenberg_richter", "density_modes", "orientation", "snapshot"]
 
 
 def crack_run(wildcards):
