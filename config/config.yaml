@@ -46,6 +46,7 @@ calibrate:                 # `snakemake -j2 calibrate` (not part of `all`): thes
 packing_table:             # Tables 4.2 / 5.2, Fig. 4.1 / 5.19: packings generated and counted only
   methods: [random, hexagonal]                         # generators compared
   radii: [0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]   # radii [m] (Table 4.2)
+  seeds: 4                 # random packings per radius: Table 4.2 gives their mean and range
   slices: true             # mid-plane slice picture of every packing
 studies:
   calibration:             # Fig. 5.2, Table 5.1: 1.25 mm random packing, thesis parameters

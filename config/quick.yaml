@@ -55,9 +55,9 @@ stability:                 # speed against accuracy and stability map (issue 6),
   size_study: size         # radius sweep from the size study
   seed_study: calibration  # seed band from the calibration study (2 seeds)
   tolerances_pct: [1.0, 2.0]  # UCS error limits [%]
-  map:                     # 3 x 2 maps; dt_safety 1.4 diverges on this box
+  map:                     # 3 x 2 maps; dt_safety 1.6 diverges on this box (1.4 at gamma 1.45 only)
     max_strain: 0.001      # run length [-]
-    dt_safety: [0.8, 1.2, 1.4]   # time-step factors [-]
+    dt_safety: [0.8, 1.2, 1.6]   # time-step factors [-]
     gamma: [1.3, 1.45]           # interaction range [-]
     fuzz: [0.0, 0.3]             # radius spread [-]
     method: [random, hexagonal]  # packings [-]

@@ -28,14 +28,21 @@ def _pct(ours, ref):
 
 # ----------------------------------------------------------------------------- tables
 def table_4_2(packs):
-    d = packs[(packs.method == "random") & (packs.fuzz == 0) & (packs.seed == 1)].sort_values("radius_mm")
+    """Count and solid fraction of the random packings per radius: the mean over the seeds there are
+    (Yade's randomDensePack, and so ``random``, ends its compaction in one of two states, so seeds
+    differ by up to 1.6 points of solid fraction: docs/packing_vs_yade.md), with the range."""
+    d = packs[(packs.method == "random") & (packs.fuzz == 0)]
     rows = []
-    for _, r in d.iterrows():
-        ref = thesis.TABLE_4_2.get(round(r.radius_mm, 4))
-        rows.append(dict(radius_mm=r.radius_mm, n_particles=r.n_particles, solid_fraction_pct=r.solid_fraction_pct,
+    for rmm, g in d.groupby("radius_mm"):
+        ref = thesis.TABLE_4_2.get(round(rmm, 4))
+        n, sf = g.n_particles.mean(), g.solid_fraction_pct.mean()
+        rows.append(dict(radius_mm=rmm, n_particles=n, solid_fraction_pct=sf, seeds=len(g),
+                         n_min=g.n_particles.min(), n_max=g.n_particles.max(),
+                         solid_fraction_min_pct=g.solid_fraction_pct.min(),
+                         solid_fraction_max_pct=g.solid_fraction_pct.max(),
                          thesis_n=ref[0] if ref else np.nan, thesis_solid_fraction_pct=ref[1] if ref else np.nan,
-                         diff_n_pct=_pct(r.n_particles, ref[0]) if ref else np.nan,
-                         diff_solid_fraction_pp=r.solid_fraction_pct - ref[1] if ref else np.nan))
+                         diff_n_pct=_pct(n, ref[0]) if ref else np.nan,
+                         diff_solid_fraction_pp=sf - ref[1] if ref else np.nan))
     return pd.DataFrame(rows)
 
 

@@ -117,8 +117,11 @@ def packing_requests(config, runs):
     need = {(r["packing"]["method"], float(r["packing"]["radius"]), float(r["packing"]["fuzz"]), r["seed"])
             for r in runs}
     tab = config.get("packing_table") or {}
+    seeds = int(tab.get("seeds", 1))
     for method in tab.get("methods", ["random"]):
         for radius in tab.get("radii", []):
             _check_packing("packing_table", {"method": method, "radius": radius, "fuzz": 0.0}, 1, config)
-            need.add((method, float(radius), 0.0, 1))
+            # a lattice does not depend on the seed: one packing of it
+            for seed in range(1, (1 if method == "hexagonal" else seeds) + 1):
+                need.add((method, float(radius), 0.0, seed))
     return sorted(need)

@@ -28,7 +28,7 @@ def packings(tmp_path_factory):
     paths = []
     for seed in (1, 2):
         p = d / f"p{seed}.h5"
-        pack(p, "random", 1e-3, seed=seed, shape="box", box=(0.01, 0.01, 0.02))
+        pack(p, "relaxed", 1e-3, seed=seed, shape="box", box=(0.01, 0.01, 0.02))  # no tiling: smooth responses
         paths.append(p)
     return paths
 

@@ -155,7 +155,7 @@ def tiny_runs(tmp_path_factory):
     runs = {}
     for fuzz in (0.0, 0.3):
         p = d / f"p{fuzz}.h5"
-        pack(p, "random", 1e-3, fuzz=fuzz, seed=1, shape="box", box=(0.01, 0.01, 0.02))
+        pack(p, "relaxed", 1e-3, fuzz=fuzz, seed=1, shape="box", box=(0.01, 0.01, 0.02))
         runs[fuzz] = d / f"r{fuzz}.h5"
         simulate(p, {}, runs[fuzz], log=lambda *a: None)
     return d, runs

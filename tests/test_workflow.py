@@ -72,7 +72,7 @@ def test_stability_outputs_exist_and_the_diverged_cell_is_recorded(quick):
     rows = list(csv.DictReader(open(res / "stability" / "summary.csv")))
     knobs = {r["knob"] for r in rows}
     assert {"dt_safety", "strain_rate", "damping", "verlet_margin", "radius", "map_gamma", "map_fuzz"} <= knobs
-    cell = [r for r in rows if r["knob"] == "map_gamma" and r["dt_safety"] == "1.4"]
+    cell = [r for r in rows if r["knob"] == "map_gamma" and r["dt_safety"] == "1.6"]
     assert len(cell) == 2 and all(r["status"].startswith("diverged at step ") for r in cell), cell
     ok = [r for r in rows if r["knob"] == "map_gamma" and r["dt_safety"] == "0.8"]
     assert ok and all(r["status"] == "max_strain" for r in ok)
@@ -86,7 +86,7 @@ def test_stability_outputs_exist_and_the_diverged_cell_is_recorded(quick):
         png = res / "figures" / f"{name}.png"
         assert png.stat().st_size > 5000 and png.with_suffix(".pdf").exists()
     report = (res / "stability" / "report.md").read_text()
-    assert "Safe region" in report and "Quasi-static" in report and "1.4 (step" in report
+    assert "Safe region" in report and "Quasi-static" in report and "1.6 (step" in report
     assert "Seed check" in report  # dt_safety 1.2 and its reference re-run on seed 2
     assert any(r["kind"] == "seed_check" and r["seed"] == "2" and r["value"] == "1.2" for r in rows)
 

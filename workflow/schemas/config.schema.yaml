@@ -118,6 +118,7 @@ properties:
     properties:
       methods: {type: array, items: {type: string, enum: [random, hexagonal, rsa]}, default: [random, hexagonal], description: generators}
       radii: {type: array, items: {$ref: "#/definitions/radius"}, default: [], description: "radii [m]"}
+      seeds: {type: integer, minimum: 1, maximum: 100, default: 1, description: "seeds per random packing (Table 4.2 gives their mean and range)"}
       slices: {type: boolean, default: true, description: "draw a mid-plane slice of every packing (Fig. 5.11-5.18, 5.21-5.23)"}
     default: {}
   stability:
