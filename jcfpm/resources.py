@@ -139,11 +139,17 @@ def simulate_request(n_spheres, steps, method="random", threads=None, attempt=1)
                 priority=int(math.ceil(simulate_wall_s(n_spheres, steps, 1) / 60.0)))
 
 
+#: packings run before any simulation: they are cheap (seconds to minutes) and each gates the runs
+#: on it; with a priority by their own cost they waited behind every 1.25 mm run, and the longest run
+#: of the study (0.5 mm, priority 153) could not start until its packing was made late in the study
+PACK_PRIORITY = 100_000
+
+
 def pack_request(n_spheres, attempt=1):
     """What one ``pack`` job asks for: ``dict(runtime [min], mem_mb, priority)``."""
     wall = T_START + n_spheres * PACK_T_SPHERE
     return dict(runtime=_minutes(wall, attempt), mem_mb=_mb(MEM_BASE + n_spheres * PACK_MEM_SPHERE, attempt),
-                priority=int(math.ceil(wall / 60.0)))
+                priority=PACK_PRIORITY)
 
 
 def run_request(run, specimen=None, attempt=1, threads=None):
