@@ -83,6 +83,21 @@ studies:
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
     vary: {scene: [uniaxial, tension], gamma: [1.2, 1.3, 1.4, 1.5, 1.6]}  # test scene x gamma [-]
     seeds: 3               # seeds per variant (a seed's two tests share its packing)
+  young:                   # thesis 6.2 (future work): the particle Young's modulus E
+    description: influence of the particle Young's modulus E
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
+    vary: {young: [10.0e+9, 13.5e+9, 17.0e+9, 20.5e+9, 24.0e+9]}   # E [Pa], Table 4.4: 17 GPa (its runs are the calibration study's)
+    seeds: 3               # seeds per variant
+  poisson:                 # thesis 6.2: the Poisson's ratio nu = ks/kn of the contacts
+    description: influence of the contact stiffness ratio nu = ks/kn
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
+    vary: {poisson: [0.05, 0.1, 0.15, 0.2, 0.3]}            # nu [-], Table 4.4: 0.15
+    seeds: 3               # seeds per variant
+  friction:                # thesis 6.2: the local (bond) friction angle phi_b
+    description: influence of the local friction angle
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
+    vary: {friction_deg: [20.0, 27.0, 34.25, 40.0, 45.0]}   # phi_b [deg], Table 4.4: 34.25
+    seeds: 3               # seeds per variant
 stability:                 # `snakemake -j2 stability` (also in `all`): speed against accuracy and stability map (issue 6)
   enabled: true            # run the stability study
   packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case

@@ -44,6 +44,15 @@ studies:
   premise:                 # UCS/UTS against gamma (jcfpm.premise): compression and tension
     packing: {method: random, radius: 1.0e-3}   # base packing
     vary: {scene: [uniaxial, tension], gamma: [1.3, 1.45]}   # test scene x gamma [-]
+  young:                   # E study: one run besides the default (shared with calibration/base/seed~1)
+    packing: {method: random, radius: 1.0e-3}   # base packing
+    vary: {young: [10.0e+9, 17.0e+9]}           # E [Pa]
+  poisson:                 # nu study: one run besides the default
+    packing: {method: random, radius: 1.0e-3}   # base packing
+    vary: {poisson: [0.15, 0.3]}                # nu [-]
+  friction:                # phi study: one run besides the default
+    packing: {method: random, radius: 1.0e-3}   # base packing
+    vary: {friction_deg: [25.0, 34.25]}         # phi_b [deg]
 stability:                 # speed against accuracy and stability map (issue 6), small
   packing: {method: random, radius: 1.0e-3}   # the calibration case of this profile
   seed: 1                  # packing seed

@@ -126,6 +126,10 @@ STUDY_FIGURES = {
     "cohesion": ("fig_5_10", "Fig. 5.10: influence of cohesion"),
     "packing": ("fig_5_20", "Fig. 5.20: random against hexagonal packing"),
     "fuzz": ("fig_5_24", "Fig. 5.24: poly-disperse packings (fuzz)"),
+    # the studies the thesis left for future work (section 6.2): no thesis figure number
+    "young": ("fig_young", "Influence of the particle Young's modulus E"),
+    "poisson": ("fig_poisson", "Influence of the stiffness ratio ν = ks/kn"),
+    "friction": ("fig_friction", "Influence of the local friction angle φ"),
 }
 
 
@@ -143,6 +147,12 @@ def _label(variant, study):
             parts.append(f"γ = {v}")
         elif k == "fuzz":
             parts.append(f"fuzz = {v}")
+        elif k == "young":
+            parts.append(f"E = {float(v) / 1e9:g} GPa")
+        elif k == "poisson":
+            parts.append(f"ν = {v}")
+        elif k == "friction_deg":
+            parts.append(f"φ = {v}°")
         else:
             parts.append(f"{k} = {v}")
     return ", ".join(parts)
@@ -303,7 +313,7 @@ def make_report(df, tables, path, figures=()):
         if t is not None and not t.empty:
             lines += [f"## {title}", "", markdown(t, floatfmt=".4g"), ""]
     for study, key in (("size", "radius"), ("gamma", "gamma"), ("cohesion", "cohesion"), ("fuzz", "fuzz"),
-                       ("packing", "method")):
+                       ("packing", "method"), ("young", "young"), ("poisson", "poisson"), ("friction", "friction_deg")):
         t = tables.get(f"study_{study}")
         if t is None or t.empty:
             continue

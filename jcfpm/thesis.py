@@ -33,6 +33,9 @@ FINDINGS = {
     "packing": "hexagonal packings give higher UCS and strain to failure, with an abnormal peak (Fig. 5.20)",
     "fuzz": "UCS and strain to failure decrease with fuzz, except at fuzz 0.2 (Fig. 5.24)",
     "size": "UCS increases as the radius decreases, strain to failure barely changes (section 5.2)",
+    "young": "not studied; section 6.2 lists E among the parameters to study",
+    "poisson": "not studied; section 6.2 lists the Poisson's ratio among the parameters to study",
+    "friction": "not studied; section 6.2 lists the friction angle among the parameters to study",
 }
 
 #: Concrete references for the ratio of compressive to tensile strength (the thesis' premise,

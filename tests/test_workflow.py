@@ -32,7 +32,7 @@ def test_every_table_and_figure_exists_and_holds_numbers(quick):
     tables = sorted((res / "tables").glob("*.csv"))
     names = {t.stem for t in tables}
     assert {"table_4_2", "table_4_5", "table_5_1", "table_5_2", "study_calibration", "study_size", "study_gamma",
-            "study_cohesion", "study_packing", "study_fuzz"} <= names
+            "study_cohesion", "study_packing", "study_fuzz", "study_young", "study_poisson", "study_friction"} <= names
     for t in tables:
         rows = list(csv.DictReader(open(t)))
         assert rows, t
@@ -40,7 +40,7 @@ def test_every_table_and_figure_exists_and_holds_numbers(quick):
         assert any(_is_number(v) for v in numbers), t
     figs = {f.stem for f in (res / "figures").glob("fig_*.png")}
     assert {"fig_4_1", "fig_5_2", "fig_5_4", "fig_5_5", "fig_5_6", "fig_5_7", "fig_5_9", "fig_5_10", "fig_5_19",
-            "fig_5_20", "fig_5_24"} <= figs
+            "fig_5_20", "fig_5_24", "fig_young", "fig_poisson", "fig_friction"} <= figs
     for f in (res / "figures").glob("fig_*.png"):
         assert f.stat().st_size > 5000 and f.with_suffix(".pdf").exists()
     assert list((res / "figures" / "slices").rglob("*.png"))
@@ -95,7 +95,12 @@ def test_summary_is_readable_with_the_documented_helper(quick):
     from jcfpm.results import load_curve, load_runs
 
     df = load_runs(quick / "results" / "summary.h5")
-    assert set(df.study) == {"calibration", "size", "gamma", "cohesion", "packing", "fuzz", "premise"}
+    assert set(df.study) == {"calibration", "size", "gamma", "cohesion", "packing", "fuzz", "premise", "young",
+                             "poisson", "friction"}
+    # the E, nu and phi studies: their default variant is the calibration run, shared (one file)
+    young = df[df.study == "young"].set_index("young")
+    assert young.loc[17e9, "file"] == df[(df.study == "calibration") & (df.seed == 1)].file.iloc[0]
+    assert young.loc[10e9, "young_modulus"] < young.loc[17e9, "young_modulus"]  # a softer particle, a softer specimen
     comp = df[df.scene == "uniaxial"]
     assert (comp.ucs > 0).all() and (df.status == "ok").sum() >= len(df) // 2
     tens = df[df.scene == "tension"]
@@ -165,3 +170,4 @@ def test_calibrate_target_writes_summary_table_and_figures(quick):
     assert "params:" in (res / "calibration" / "calibrated.yaml").read_text()
     for f in ("calibration_fit", "calibration_nonunique", "fig_5_8"):
         assert (res / "figures" / f"{f}.png").stat().st_size > 5000
+
