@@ -1,7 +1,8 @@
 # jcfpm parameter study of the thesis (chapter 5): `snakemake -j2` (config/config.yaml),
 # `snakemake -j2 --configfile config/quick.yaml` for the quick profile, `snakemake -j2 calibrate` for the
 # automatic calibration (jcfpm.calibrate), `snakemake -j2 stability` for the speed/accuracy and stability study,
-# `snakemake -j2 premise` for UCS/UTS against gamma (jcfpm.premise).
+# `snakemake -j2 premise` for UCS/UTS against gamma (jcfpm.premise), `snakemake -j2 sensitivity` for the Morris
+# screening of the micro parameters (jcfpm.sensitivity).
 import sys
 
 from snakemake.utils import min_version
@@ -30,9 +31,11 @@ include: "workflow/rules/stability.smk"
 include: "workflow/rules/failure_cases.smk"
 include: "workflow/rules/calibrate.smk"
 include: "workflow/rules/premise.smk"
+include: "workflow/rules/sensitivity.smk"
 
 
 rule all:
     input:
         all_outputs(),
         premise_files(),
+        sensitivity_in_all(),

@@ -43,6 +43,22 @@ calibrate:                 # `snakemake -j2 calibrate` (not part of `all`): thes
   transfer:                # section 5.3, Fig. 5.8: a finer model calibrated to the calibrated 1.25 mm mean curve
     radius: 1.0e-3         # radius of the finer model [m]
     seeds: 2               # its packings (each run costs 2.5x a 1.25 mm run)
+sensitivity:               # `snakemake -j2 sensitivity`: Morris screening (SALib) of six micro parameters, jcfpm.sensitivity, docs/sensitivity.md
+  in_all: false            # not part of `snakemake -j2`: 140 runs of the 1.25 mm cylinder, about 2.5 h on 2 cores (docs/sensitivity.md)
+  packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case's packing
+  seeds: 1                 # packings per design point (outputs are their mean; the same packing at every point)
+  trajectories: 10         # Morris trajectories r: r (k + 1) = 70 design points for k = 6 parameters
+  levels: 4                # grid levels per parameter (SALib num_levels)
+  design_seed: 1           # seed of the design and of the bootstrap of mu_star_conf
+  scenes: [uniaxial, tension]  # tests at every point: UCS, modulus, strain at peak, Poisson's ratio; UTS
+  num_resamples: 1000      # bootstrap resamples of the confidence interval of mu_star
+  ranges:                  # [lower, upper] in the parameter's unit, around Table 4.4 / 4.5
+    young: [10.0e+9, 24.0e+9]               # particle Young's modulus E [Pa] (17 GPa)
+    poisson: [0.05, 0.3]                    # stiffness ratio nu = ks/kn [-] (0.15)
+    tensile_strength: [2.0e+6, 4.5e+6]      # bond tensile strength t [Pa] (3.163 MPa)
+    cohesion: [6.0e+6, 12.0e+6]             # bond cohesion c [Pa] (9 MPa)
+    friction_deg: [25.0, 45.0]              # local friction angle phi_b [deg] (34.25)
+    gamma: [1.3, 1.6]                       # interaction range [-] (1.45)
 packing_table:             # Tables 4.2 / 5.2, Fig. 4.1 / 5.19: packings generated and counted only
   methods: [random, hexagonal]                         # generators compared
   radii: [0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]   # radii [m] (Table 4.2)

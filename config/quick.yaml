@@ -18,6 +18,20 @@ calibrate:                 # `snakemake -j2 calibrate`: the automatic calibratio
   transfer:                # the finer model calibrated to the main case's mean curve
     radius: 0.8e-3         # [m]
     seeds: 1               # packings
+sensitivity:               # `snakemake -j2 sensitivity`: Morris screening on the small box (not part of `all`)
+  packing: {method: random, radius: 1.0e-3}   # the calibration case's packing of this profile
+  seeds: 1                 # packings per design point
+  trajectories: 2          # 2 (6 + 1) = 14 points, each uniaxial and tension: 28 tiny runs
+  levels: 4                # grid levels per parameter
+  design_seed: 1           # seed of the design and of the bootstrap
+  num_resamples: 200       # bootstrap resamples of mu_star_conf
+  ranges:                  # [lower, upper] in the parameter's unit
+    young: [10.0e+9, 24.0e+9]               # E [Pa]
+    poisson: [0.05, 0.3]                    # nu [-]
+    tensile_strength: [2.0e+6, 4.5e+6]      # t [Pa]
+    cohesion: [6.0e+6, 12.0e+6]             # c [Pa]
+    friction_deg: [25.0, 45.0]              # phi_b [deg]
+    gamma: [1.3, 1.6]                       # interaction range [-]
 packing_table:             # packings counted for Tables 4.2 / 5.2
   methods: [random, hexagonal]   # generators
   radii: [0.8e-3, 1.0e-3]        # radii [m]

@@ -171,3 +171,25 @@ def test_calibrate_target_writes_summary_table_and_figures(quick):
     for f in ("calibration_fit", "calibration_nonunique", "fig_5_8"):
         assert (res / "figures" / f"{f}.png").stat().st_size > 5000
 
+
+def test_sensitivity_target_writes_morris_indices_for_six_parameters(quick):
+    """`snakemake sensitivity` on the quick profile: 2 Morris trajectories over six parameters, each point
+    run in compression and tension (28 tiny runs through the simulate rule); one row per parameter and output."""
+    import json
+
+    r = _snakemake(quick, "sensitivity")
+    assert r.returncode == 0, r.stderr[-4000:]
+    res = quick / "results" / "sensitivity"
+    rows = list(csv.DictReader(open(res / "indices.csv")))
+    params = {"young", "poisson", "tensile_strength", "cohesion", "friction_deg", "gamma"}
+    outputs = {"ucs", "young_modulus", "strain_at_peak", "poisson_ratio", "uts"}
+    assert {(x["output"], x["parameter"]) for x in rows} == {(o, p) for o in outputs for p in params}
+    assert all(_is_number(x["mu_star"]) and _is_number(x["sigma"]) and _is_number(x["mu_star_conf"]) for x in rows)
+    uts = {x["parameter"]: float(x["mu_star"]) for x in rows if x["output"] == "uts"}
+    assert max(uts, key=uts.get) == "tensile_strength"  # a bond's tensile strength sets the specimen's
+    assert uts["cohesion"] < 0.05 * uts["tensile_strength"]  # cohesion acts in shear only
+    s = json.loads((res / "summary.json").read_text())
+    assert s["runs"] == 28 and s["points"] == 14
+    assert "Which parameter sets which property" in (res / "report.md").read_text()
+    png = quick / "results" / "figures" / "sensitivity_morris.png"
+    assert png.stat().st_size > 5000 and png.with_suffix(".pdf").exists()

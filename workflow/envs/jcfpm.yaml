@@ -13,3 +13,4 @@ dependencies:
   - pyyaml >=6
   - jsonschema >=4
   - meshio >=5
+  - salib >=1.4

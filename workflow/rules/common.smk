@@ -9,12 +9,14 @@ from jcfpm.study import expand_studies, packing_path, packing_requests, specimen
 from jcfpm.report import STUDY_FIGURES
 from jcfpm.resources import packing_request, run_request
 from jcfpm.stability import expand_stability, output_files, report_settings, stability_index
+from jcfpm import sensitivity as _sensitivity
 
 
 validate(config, "../schemas/config.schema.yaml")
 RUNS = expand_studies(config)  # raises with the bad key named before any job starts
 STABILITY = expand_stability(config, RUNS)  # the stability sweeps and maps; kept out of the thesis aggregation
-OWNED = {r["path"]: r for r in RUNS + STABILITY if r["owner"]}
+SENSITIVITY = _sensitivity.expand_sensitivity(config, RUNS + STABILITY)  # the Morris design's runs (sensitivity.smk)
+OWNED = {r["path"]: r for r in RUNS + STABILITY + SENSITIVITY if r["owner"]}
 PACKINGS = packing_requests(config, RUNS)
 
 
@@ -251,3 +253,27 @@ def premise_files():
         return []
     return ["results/tables/premise.csv", "results/premise/report.md", "results/premise/summary.json"] + [
         f"results/figures/premise_{n}.{ext}" for n in ("strength", "ratio") for ext in ("png", "pdf")]
+
+
+# ----------------------------------------------------------------------------- sensitivity (sensitivity.smk)
+def sensitivity_runs():
+    """The design's runs as the report reads them: point, scene, seed, values, path."""
+    return _sensitivity.sensitivity_index(SENSITIVITY)
+
+
+def sensitivity_run_files():
+    return sorted({r["path"] for r in SENSITIVITY})
+
+
+def sensitivity_settings():
+    return _sensitivity.settings(config)
+
+
+def sensitivity_files():
+    """The sensitivity outputs (none without an enabled `sensitivity` section)."""
+    return _sensitivity.output_files(config)
+
+
+def sensitivity_in_all():
+    """The sensitivity outputs when `sensitivity.in_all` is true (its cost: docs/sensitivity.md)."""
+    return sensitivity_files() if _sensitivity.in_all(config) else []

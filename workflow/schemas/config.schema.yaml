@@ -111,6 +111,35 @@ properties:
           seeds: {type: integer, minimum: 1, maximum: 20, default: 2, description: packings of the finer model}
         required: [radius]
     required: [packing]
+  sensitivity:
+    type: object
+    additionalProperties: false
+    description: "global sensitivity (jcfpm.sensitivity, `snakemake -j2 sensitivity`): Morris elementary effects (SALib) of the micro parameters on UCS, initial modulus, strain at peak, Poisson's ratio (uniaxial) and UTS (tension); results/sensitivity/; without this section: none"
+    default: {enabled: false}
+    properties:
+      enabled: {type: boolean, default: true, description: run the sensitivity study}
+      in_all: {type: boolean, default: false, description: "part of `snakemake all` (its cost: trajectories (k + 1) x scenes x seeds runs)"}
+      packing: {$ref: "#/definitions/packing", default: {}}
+      seeds: {type: integer, minimum: 1, maximum: 20, default: 1, description: "packings per design point (outputs are their mean; the same packings at every point)"}
+      trajectories: {type: integer, minimum: 2, maximum: 200, default: 10, description: "Morris trajectories r: r (k + 1) design points"}
+      levels: {type: integer, minimum: 2, maximum: 20, default: 4, description: "grid levels per parameter (SALib num_levels)"}
+      design_seed: {type: integer, minimum: 0, maximum: 1000000, default: 1, description: "seed of the design and of the bootstrap"}
+      scenes: {type: array, items: {type: string, enum: [uniaxial, tension]}, minItems: 1, uniqueItems: true, default: [uniaxial, tension], description: "tests run at every design point"}
+      num_resamples: {type: integer, minimum: 10, maximum: 100000, default: 1000, description: "bootstrap resamples of mu_star_conf (95 %)"}
+      params: {type: object, default: {}, description: "parameter overrides for the design's runs (names as in params)"}
+      ranges:
+        type: object
+        additionalProperties: false
+        minProperties: 2
+        description: "parameter -> [lower, upper] in its unit: the box the design covers"
+        properties:
+          young: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2, description: "particle Young's modulus E [Pa]"}
+          poisson: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 2, maxItems: 2, description: "stiffness ratio nu = ks/kn [-]"}
+          tensile_strength: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, description: "bond tensile strength t [Pa]"}
+          cohesion: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, description: "bond cohesion c [Pa]"}
+          friction_deg: {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 90}, minItems: 2, maxItems: 2, description: "local friction angle phi_b [deg]"}
+          gamma: {type: array, items: {type: number, minimum: 1}, minItems: 2, maxItems: 2, description: "interaction range coefficient [-]"}
+    required: [ranges]
   packing_table:
     type: object
     additionalProperties: false
