@@ -40,6 +40,9 @@ calibrate:                 # `snakemake -j2 calibrate` (not part of `all`): thes
   alternatives:            # non-uniqueness: the same targets met from other starts
     gamma~1.4: {gamma: 1.4}            # a shorter interaction range [-]
     cohesion~6e+06: {cohesion: 6.0e+6}  # another c / t ratio (start c [Pa])
+  multi_test:              # issue 19: the same starts again with a target from the tension scene (cases NAME+uts)
+    targets: {uts: 1.7194e+6}  # Eurocode 2 fctm = 0.30 fck^(2/3) at fck = 13.72 MPa [Pa] (jcfpm.thesis.CONCRETE_TENSION)
+    tolerance: {uts: 0.02}     # relative
   transfer:                # section 5.3, Fig. 5.8: a finer model calibrated to the calibrated 1.25 mm mean curve
     radius: 1.0e-3         # radius of the finer model [m]
     seeds: 2               # its packings (each run costs 2.5x a 1.25 mm run)

@@ -33,7 +33,12 @@ Free parameters are ``cohesion``, ``tensile_strength`` [Pa] (tied into one stren
 by default), ``young`` [Pa] and optionally ``gamma`` [-].  Targets: ``ucs`` [Pa],
 ``strain_at_peak`` [-], ``young_modulus`` [Pa] (the initial, secant 10-50 % slope), or a
 whole curve (strain, stress [Pa]) whose peak and slope give the point targets and whose
-RMS misfit is reported.
+RMS misfit is reported; and from the direct tension test (``scene: tension``) ``uts`` [Pa].
+
+Targets from several scenes: with a ``uts`` target every evaluation runs both the uniaxial
+compression and the direct tension test on each packing (:data:`TARGET_SCENE`), and the two
+strengths move separately (a tied factor scales UCS and UTS together, so it could not meet
+both): UTS ~ t, UCS mostly ~ t with a share of c (:attr:`Calibration.PHYSICS`).
 
 Every evaluation is cached (``cache``, one JSON line per evaluation): a killed calibration
 re-run with the same inputs replays the finished evaluations instead of recomputing them.
@@ -61,9 +66,11 @@ FREE_DEFAULTS = {
     "gamma": (1.0, 2.0),                  # [-]
 }
 STRENGTHS = ("cohesion", "tensile_strength")
-TARGET_KEYS = ("ucs", "strain_at_peak", "young_modulus")
-TARGET_UNITS = {"ucs": "Pa", "strain_at_peak": "-", "young_modulus": "Pa"}
-DEFAULT_TOLERANCE = {"ucs": 0.005, "strain_at_peak": 0.025, "young_modulus": 0.02}
+TARGET_KEYS = ("ucs", "strain_at_peak", "young_modulus", "uts")
+TARGET_UNITS = {"ucs": "Pa", "strain_at_peak": "-", "young_modulus": "Pa", "uts": "Pa"}
+DEFAULT_TOLERANCE = {"ucs": 0.005, "strain_at_peak": 0.025, "young_modulus": 0.02, "uts": 0.02}
+#: the test scene that measures each target (jcfpm.scenes); the compression test always runs
+TARGET_SCENE = {"ucs": "uniaxial", "strain_at_peak": "uniaxial", "young_modulus": "uniaxial", "uts": "tension"}
 
 
 class _Done(Exception):
@@ -210,7 +217,8 @@ class Calibration:
         # optimisation variables: groups of parameters moved by one log factor, or gamma itself
         strengths = [k for k in STRENGTHS if k in self.free]
         self.groups = []
-        if strengths and tie_strengths:
+        self.scenes = ["uniaxial"] + (["tension"] if "uts" in self.targets else [])
+        if strengths and tie_strengths and "uts" not in self.targets:  # a UTS target needs t apart from c
             self.groups.append(("strength", strengths))
         else:
             self.groups += [(k, [k]) for k in strengths]
@@ -253,13 +261,13 @@ class Calibration:
     def evaluate(self, params, phase):
         from .scenes import run_test
 
-        key = _eval_key(self.packings, params)
+        key = _eval_key(self.packings, params, self.scenes)
         rows = self._cached.get(key)
         replay = rows is not None
         if rows is None:
             rows = []
             for i, (pos, rad, attrs) in enumerate(self.packings):
-                res = run_test(pos, rad, params, attrs)
+                res = run_test(pos, rad, dict(params, scene="uniaxial"), attrs)
                 a, h = res["attrs"], res["history"]
                 self.log(f"  evaluation {len(self.evaluations) + 1}, seed {i + 1}/{len(self.packings)}: "
                          f"{a['status']}, UCS {a['ucs'] / 1e6:.3f} MPa at strain {a['strain_at_peak']:.5f} "
@@ -267,6 +275,13 @@ class Calibration:
                 rows.append(dict(seed=i + 1, status=a["status"], ucs=a["ucs"], strain_at_peak=a["strain_at_peak"],
                                  young_modulus=a["young_modulus"], wall_time_s=a["wall_time_s"], steps=int(a["steps"]),
                                  strain=h["strain"].tolist(), stress=h["stress"].tolist()))
+                if "tension" in self.scenes:  # the same packing in direct tension
+                    t = run_test(pos, rad, dict(params, scene="tension"), attrs)["attrs"]
+                    self.log(f"  evaluation {len(self.evaluations) + 1}, seed {i + 1}/{len(self.packings)}, tension: "
+                             f"{t['status']}, UTS {t['uts'] / 1e6:.3f} MPa ({t['wall_time_s']:.0f} s)")
+                    rows[-1].update(uts=t["uts"], uts_status=t["status"], uts_strain_at_peak=t["strain_at_peak"],
+                                    uts_wall_time_s=t["wall_time_s"])
+                    rows[-1]["wall_time_s"] += t["wall_time_s"]
             self._append_cache(key, params, rows)
         ev = self._summarise(params, rows, phase, replay)
         self.evaluations.append(ev)
@@ -277,12 +292,12 @@ class Calibration:
         return ev
 
     def _summarise(self, params, rows, phase, replay):
-        ok = [r for r in rows if r["status"] in OK]
-        mean = {k: float(np.mean([r[k] for r in ok])) if ok else float("nan") for k in TARGET_KEYS}
-        std = {k: float(np.std([r[k] for r in ok], ddof=1)) if len(ok) > 1 else 0.0 for k in TARGET_KEYS}
+        ok = [r for r in rows if r["status"] in OK and r.get("uts_status", "ok") in OK]
+        mean = {k: float(np.mean([r.get(k, np.nan) for r in ok])) if ok else float("nan") for k in TARGET_KEYS}
+        std = {k: float(np.std([r.get(k, np.nan) for r in ok], ddof=1)) if len(ok) > 1 else 0.0 for k in TARGET_KEYS}
         err = {k: 100.0 * (mean[k] - t) / t for k, t in self.targets.items()}
         ev = dict(phase=phase, parameters={k: params[k] for k in self.free}, mean=mean, std=std, error_pct=err,
-                  runs=rows, n_failed=len(rows) - len(ok), replayed=replay,
+                  runs=rows, n_failed=len(rows) - len(ok), replayed=replay, scenes=list(self.scenes),
                   wall_time_s=float(sum(r["wall_time_s"] for r in rows)))
         ev["met"] = bool(ok) and len(ok) == len(rows) and all(
             abs(err[k]) <= 100.0 * self.tol[k] for k in self.targets)
@@ -311,7 +326,12 @@ class Calibration:
     PHYSICS = {"ucs": {"strength": 1.0, "cohesion": 1.0, "tensile_strength": 1.0, "gamma": 3.0},
                "strain_at_peak": {"strength": 1.0, "cohesion": 1.0, "tensile_strength": 1.0, "young": -1.0,
                                   "gamma": 0.83},
-               "young_modulus": {"young": 1.0, "gamma": 3.0}}
+               "young_modulus": {"young": 1.0, "gamma": 3.0},
+               "uts": {"strength": 1.0, "tensile_strength": 1.0, "gamma": 2.0}}
+    #: untied strengths (a UTS target): d log UCS / d log c and / d log t; their sum is 1 (UCS ~ s).  The
+    #: 1.25 mm calibration's alternatives (c 7.4 against 10.4 MPa, t 3.90 against 3.66 MPa at the same UCS)
+    #: give about 0.15 for c; the quick-profile Morris screening: UTS ~ t, not c; d log UTS / d gamma ~ 2
+    UNTIED_UCS = {"cohesion": 0.15, "tensile_strength": 0.85}
 
     def _square(self):
         """The scaling laws can be solved: one target per variable and an invertible Jacobian."""
@@ -319,7 +339,12 @@ class Calibration:
         names = [g for g, _ in self.groups]
         if len(keys) != len(names):
             return False
-        self._jac = np.array([[self.PHYSICS[k].get(g, 0.0) for g in names] for k in keys])
+        def slope(k, g):
+            if g in STRENGTHS and k in ("ucs", "strain_at_peak") and "strength" not in names:
+                return self.UNTIED_UCS[g] if all(s in names for s in STRENGTHS) else 1.0
+            return self.PHYSICS[k].get(g, 0.0)
+
+        self._jac = np.array([[slope(k, g) for g in names] for k in keys])
         return abs(np.linalg.det(self._jac)) > 1e-9
 
     def _secant(self, best):
@@ -401,10 +426,13 @@ class Calibration:
             ucs_mean=best["mean"]["ucs"], ucs_std=best["std"]["ucs"],
             strain_at_peak_mean=best["mean"]["strain_at_peak"], strain_at_peak_std=best["std"]["strain_at_peak"],
             young_modulus_mean=best["mean"]["young_modulus"], young_modulus_std=best["std"]["young_modulus"],
+            uts_mean=best["mean"]["uts"], uts_std=best["std"]["uts"], scenes=list(self.scenes),
             error_pct=best["error_pct"], seeds=len(self.packings),
-            per_seed=[{k: r[k] for k in ("seed", "status", "ucs", "strain_at_peak", "young_modulus")} for r in ok],
-            evaluations=len(self.evaluations), runs=sum(len(e["runs"]) for e in self.evaluations),
-            runs_computed=sum(len(e["runs"]) for e in self.evaluations if not e["replayed"]),
+            per_seed=[{k: r[k] for k in ("seed", "status", "ucs", "strain_at_peak", "young_modulus", "uts") if k in r}
+                      for r in ok],
+            evaluations=len(self.evaluations),
+            runs=len(self.scenes) * sum(len(e["runs"]) for e in self.evaluations),
+            runs_computed=len(self.scenes) * sum(len(e["runs"]) for e in self.evaluations if not e["replayed"]),
             wall_time_s=float(sum(e["wall_time_s"] for e in self.evaluations)),
             elapsed_s=time.time() - self.t0,
             history=[{k: e[k] for k in ("phase", "parameters", "mean", "error_pct", "objective", "met", "replayed",
@@ -442,11 +470,15 @@ class Calibration:
         self._cached[key] = rows
 
 
-def _eval_key(packings, params):
-    """Cache key of one evaluation: the run fingerprints (packing and parameters) of its seeds."""
+def _eval_key(packings, params, scenes=("uniaxial",)):
+    """Cache key of one evaluation: the run fingerprints (packing and parameters) of its seeds, and of
+    their tension runs when the evaluation has them."""
     from .api import fingerprint
 
-    return hashlib.sha256("".join(fingerprint(p[0], p[1], params) for p in packings).encode()).hexdigest()
+    text = "".join(fingerprint(p[0], p[1], params) for p in packings)
+    for sc in scenes[1:]:
+        text += "".join(fingerprint(p[0], p[1], dict(params, scene=sc)) for p in packings)
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def _short(k, v):
@@ -552,7 +584,9 @@ def workflow_cases(config):
     Returns ``{name: spec}``: the main case ``experiment`` (to the targets), one case per
     ``alternatives`` entry (same targets, other start values) and, with ``transfer``, a
     case ``radius~R`` (the finer model, started from the main result and calibrated to
-    its mean curve).  A spec holds ``packings`` (method, radius, fuzz, seed tuples),
+    its mean curve); with ``multi_test`` (targets from another scene, e.g. ``{targets: {uts: ...}}``),
+    a case ``NAME+uts`` for the main case and every alternative: the same starts with the extra
+    target, so the report can say whether it removes the non-uniqueness.  A spec holds ``packings`` (method, radius, fuzz, seed tuples),
     ``params`` (start), ``free``, ``targets``, ``tolerance``, ``max_evaluations``,
     ``depends`` (the case it starts from) and ``curve`` (a CSV path or None).
     Raises InputError naming the key before any job starts.
@@ -601,6 +635,21 @@ def workflow_cases(config):
         if not isinstance(over, dict):
             raise InputError(f"calibrate.alternatives.{name} = {over!r}: must map parameter names to start values")
         cases[name] = case(f"calibrate.alternatives.{name}", pk, seeds, {**base, **over}, case_curve=curve)
+    multi = sec.get("multi_test")
+    if multi:
+        extra = dict(multi.get("targets") or {})
+        if not extra or set(extra) & set(targets):
+            raise InputError("calibrate.multi_test.targets: give targets the main case does not have "
+                             f"(it has {', '.join(targets)}; e.g. uts from the tension scene)")
+        both_tol = {**dict(sec.get("tolerance") or {}), **dict(multi.get("tolerance") or {})}
+        try:
+            check_targets({**targets, **extra}, both_tol)
+        except InputError as e:
+            raise InputError(f"calibrate.multi_test.{e}") from None
+        suffix = "+" + "+".join(extra)
+        for name in list(cases):
+            cases[name + suffix] = dict(cases[name], targets={**targets, **extra}, tolerance=both_tol,
+                                        extra_of=name)
     tr = sec.get("transfer")
     if tr:
         name = f"radius~{fmt(float(tr['radius']))}"
@@ -660,18 +709,29 @@ def calibration_report(case_dirs, main, out_dir, tables_dir, figures_dir):
     for n, c in cases.items():
         s = c["summary"]
         p = s["all_parameters"]
-        rows.append(dict(case=n, role="main" if n == main else ("finer model" if "curve_misfit" in s else "alternative"),
+        start, extra = _extra_of(n, cases)  # a multi_test case: the same start with targets from another scene
+        role = "main" if n == main else ("finer model" if "curve_misfit" in s else "alternative")
+        if extra:
+            role = ("main" if start == main else "alternative") + " + " + "+".join(extra)
+        rows.append(dict(case=n, role=role,
                          radius_mm=1e3 * float(_case_radius(s)), gamma=p["gamma"], cohesion_mpa=p["cohesion"] / 1e6,
                          tensile_strength_mpa=p["tensile_strength"] / 1e6, young_gpa=p["young"] / 1e9,
                          ucs_mpa=s["ucs_mean"] / 1e6, ucs_std_mpa=s["ucs_std"] / 1e6,
                          ucs_error_pct=s["error_pct"].get("ucs"), strain_at_peak=s["strain_at_peak_mean"],
                          strain_std=s["strain_at_peak_std"], strain_error_pct=s["error_pct"].get("strain_at_peak"),
-                         slope_gpa=s["young_modulus_mean"] / 1e9, curve_misfit_pct=100 * s.get("curve_misfit", np.nan)
+                         slope_gpa=s["young_modulus_mean"] / 1e9,
+                         uts_mpa=s["uts_mean"] / 1e6 if s.get("uts_mean") is not None else np.nan,
+                         uts_error_pct=s["error_pct"].get("uts", np.nan), curve_misfit_pct=100 * s.get("curve_misfit", np.nan)
                          if s.get("curve_misfit") is not None else np.nan,
                          converged=s["converged"], seeds=s["seeds"], evaluations=s["evaluations"], runs=s["runs"],
                          wall_time_s=s["wall_time_s"]))
     df = pd.DataFrame(rows)
     md = write_table(df, tables_dir / "calibration.csv", title="Calibration cases (jcfpm calibrate)")
+    uniq = uniqueness(cases, main)
+    if uniq:
+        top["uniqueness"] = uniq
+        _write_json(out_dir / "summary.json", top)
+        md += "\n" + uniqueness_text(uniq) + "\n"
     with atomic_path(tables_dir / "calibration.md") as tmp:
         Path(tmp).write_text(md)
     written += [tables_dir / "calibration.csv", tables_dir / "calibration.md"]
@@ -681,7 +741,8 @@ def calibration_report(case_dirs, main, out_dir, tables_dir, figures_dir):
                      title=f"Calibrated {1e3 * _case_radius(m):g} mm model against the experiment "
                            f"({m['seeds']} seeds, {m['runs']} runs)", mean_only=True)
     written.append(figures_dir / "calibration_fit.png")
-    same_targets = {n: c for n, c in cases.items() if "curve_misfit" not in c["summary"] or n == main}
+    same_targets = {n: c for n, c in cases.items() if ("curve_misfit" not in c["summary"] or n == main)
+                    and not _extra_of(n, cases)[1]}
     plot_calibration_cases(same_targets, main, figures_dir / "calibration_nonunique.png")
     written.append(figures_dir / "calibration_nonunique.png")
     finer = [n for n, c in cases.items() if n != main and "curve_misfit" in c["summary"]]
@@ -689,6 +750,86 @@ def calibration_report(case_dirs, main, out_dir, tables_dir, figures_dir):
         plot_transfer(cases[main], cases[finer[0]], figures_dir / "fig_5_8.png")
         written.append(figures_dir / "fig_5_8.png")
     return written
+
+
+UNIQUENESS_KEYS = ("cohesion", "tensile_strength", "young", "gamma")
+
+
+def _extra_of(name, cases):
+    """``(start case, [extra target keys])`` of a multi_test case ``START+key[+key]`` (names such as
+    ``cohesion~6e+06`` hold a '+' themselves), or ``(None, [])``."""
+    for start in sorted(cases, key=len, reverse=True):
+        if name.startswith(start + "+"):
+            keys = name[len(start) + 1:].split("+")
+            if all(k in TARGET_KEYS for k in keys):
+                return start, keys
+    return None, []
+
+
+def uniqueness(cases, main):
+    """Does the extra target (a ``multi_test`` case ``NAME+uts``) remove the non-uniqueness?  For the
+    starts that have both versions (main case and alternatives), the spread of each calibrated
+    parameter over the starts without and with the extra target: ``{"starts", "extra", "without": {name:
+    {min, max, spread_pct}}, "with": {...}, "converged_without", "converged_with"}``; None without
+    multi_test cases.  spread_pct = 100 (max / min - 1)."""
+    pairs = [(_extra_of(n, cases)[0], n) for n in cases if _extra_of(n, cases)[1]]
+    if not pairs:
+        return None
+
+    def spread(names):
+        out = {}
+        for k in UNIQUENESS_KEYS + ("c_over_t",):
+            v = [cases[n]["summary"]["all_parameters"]["cohesion"] / cases[n]["summary"]["all_parameters"][
+                "tensile_strength"] if k == "c_over_t" else cases[n]["summary"]["all_parameters"][k] for n in names]
+            out[k] = dict(min=float(min(v)), max=float(max(v)), spread_pct=100.0 * (max(v) / min(v) - 1.0),
+                          values={n: float(x) for n, x in zip(names, v)})
+        return out
+
+    without, with_ = [a for a, _ in pairs], [b for _, b in pairs]
+    groups = {}  # starts that share gamma: does the extra target pin the other parameters at one gamma?
+    for a, b in pairs:
+        groups.setdefault(float(cases[a]["summary"]["all_parameters"]["gamma"]), []).append((a, b))
+    same = {f"{g:g}": dict(starts=[a for a, _ in ab], without=spread([a for a, _ in ab]),
+                           with_extra=spread([b for _, b in ab])) for g, ab in groups.items() if len(ab) > 1}
+    return dict(starts=without, same_gamma=same, extra=sorted({k for n in with_ for k in _extra_of(n, cases)[1]}),
+                without=spread(without),
+                with_extra=spread(with_),
+                converged_without={n: bool(cases[n]["summary"]["converged"]) for n in without},
+                converged_with={n: bool(cases[n]["summary"]["converged"]) for n in with_},
+                uts_without={n: cases[n]["summary"].get("uts_mean") for n in without})
+
+
+def uniqueness_text(u):
+    """Markdown: the parameter spread over the starts, without and with the extra target."""
+    names = {"cohesion": "c", "tensile_strength": "t", "young": "E", "gamma": "γ", "c_over_t": "c/t"}
+    same = u.get("same_gamma") or {}
+    lines = [f"### Non-uniqueness: {len(u['starts'])} starts ({', '.join(u['starts'])}) without and with "
+             f"the target(s) {', '.join(u['extra'])}", "",
+             "Spread = max / min - 1 of each calibrated parameter over the starts"
+             + (" (all starts; then the starts that share γ)." if same else "."), "",
+             "| parameter | spread without [%] | spread with [%] |"
+             + "".join(f" γ = {g}: without [%] | γ = {g}: with [%] |" for g in same),
+             "|---|---|---|" + "---|---|" * len(same)]
+    for k in UNIQUENESS_KEYS + ("c_over_t",):
+        lines.append(f"| {names[k]} | {u['without'][k]['spread_pct']:.1f} | {u['with_extra'][k]['spread_pct']:.1f} |"
+                     + "".join(f" {s['without'][k]['spread_pct']:.1f} | {s['with_extra'][k]['spread_pct']:.1f} |"
+                               for s in same.values()))
+    ok_w, ok_x = all(u["converged_without"].values()), all(u["converged_with"].values())
+    lines += ["", f"Converged: without {sum(u['converged_without'].values())}/{len(u['starts'])}, with "
+                  f"{sum(u['converged_with'].values())}/{len(u['starts'])}."]
+    if ok_x:
+        red = [names[k] for k in UNIQUENESS_KEYS + ("c_over_t",)
+               if u["with_extra"][k]["spread_pct"] < 0.5 * u["without"][k]["spread_pct"]]
+        lines.append("The extra target narrows the spread of " + (", ".join(red) if red else "no parameter")
+                     + " over all starts to less than half; a parameter fixed by a start (γ) stays where the "
+                     "start put it.")
+    else:
+        missed = [n for n, ok in u["converged_with"].items() if not ok]
+        lines.append(f"With the extra target {', '.join(missed)} missed the targets within max_evaluations (best "
+                     "evaluation kept): at the start's γ the free parameters did not reach every target together, "
+                     "so the spreads above compare best evaluations, not solutions. The ratio UCS/UTS is set mostly "
+                     "by γ (premise study): free γ (calibrate.free) to meet both strengths.")
+    return "\n".join(lines)
 
 
 def _case_radius(summary):

@@ -208,7 +208,8 @@ def cmd_calibrate(a):
     state = "converged" if res["converged"] else "NOT converged (best evaluation kept)"
     print(f"{a.out_dir}: {state} after {res['evaluations']} evaluations ({res['runs']} runs, "
           f"{res['wall_time_s']:.0f} s of runs): UCS {_fmt_mpa(res['ucs_mean'])} ± {res['ucs_std'] / 1e6:.3f} MPa, "
-          f"strain at peak {res['strain_at_peak_mean']:.5f} ± {res['strain_at_peak_std']:.5f}")
+          f"strain at peak {res['strain_at_peak_mean']:.5f} ± {res['strain_at_peak_std']:.5f}"
+          + (f", UTS {_fmt_mpa(res['uts_mean'])} ± {res['uts_std'] / 1e6:.3f} MPa" if "tension" in res["scenes"] else ""))
     for k, v in res["parameters"].items():
         print(f"  {k} = {v:.6g}")
     return 0 if res["converged"] else 3
@@ -243,7 +244,9 @@ EXAMPLES = {
   jcfpm inspect pack.h5 --gamma 1.4                               # packing: count, solid fraction, coordination""",
     "calibrate": """examples:
   jcfpm calibrate --packing p1.h5 --packing p2.h5 --target ucs=13.72e6 --target strain_at_peak=0.00197 --out-dir cal
-  jcfpm calibrate --packing p.h5 --target-curve lab.csv --free young=5e9:50e9 --free tensile_strength --out-dir cal""",
+  jcfpm calibrate --packing p.h5 --target-curve lab.csv --free young=5e9:50e9 --free tensile_strength --out-dir cal
+  jcfpm calibrate --packing p1.h5 --packing p2.h5 --target ucs=13.72e6 --target strain_at_peak=0.00197 --target uts=1.72e6 --out-dir cal2
+    (uts: direct tension; every evaluation runs both tests on each packing, c and t move apart)""",
 }
 
 
@@ -315,13 +318,14 @@ def build_parser():
     s.add_argument("--gamma", type=float, default=1.45, help="interaction range for the packing coordination [-]")
     s.set_defaults(func=cmd_inspect)
 
-    s = sub.add_parser("calibrate", help="calibrate parameters to a UCS, strain at peak, slope or curve",
+    s = sub.add_parser("calibrate", help="calibrate parameters to a UCS, strain at peak, slope, UTS or curve",
                        formatter_class=_Help, epilog=EXAMPLES["calibrate"],
                        description="Find parameters whose seed-mean response meets the targets: a scaling step, "
                                    "secant steps, then a Nelder-Mead search (jcfpm.calibrate).")
     s.add_argument("--packing", action="append", required=True, help="packing file; repeat for several seeds")
     s.add_argument("--target", action="append", default=[], metavar="NAME=VALUE",
-                   help="ucs [Pa], strain_at_peak [-] or young_modulus [Pa] (secant 10-50 %% of the peak)")
+                   help="ucs [Pa], strain_at_peak [-] or young_modulus [Pa] (secant 10-50 %% of the peak) from "
+                        "uniaxial compression; uts [Pa] from direct tension (both tests then run on every packing)")
     s.add_argument("--target-curve", metavar="CSV", help="target curve: strain [-], stress [Pa] columns")
     s.add_argument("--curve-targets", default="ucs,strain_at_peak", metavar="KEYS",
                    help="what the target curve sets (ucs, strain_at_peak, young_modulus)")

@@ -193,3 +193,60 @@ def test_bad_curve_target_key_is_refused_before_any_file(packings, tmp_path):
         calibrate(packings, BASE, FREE, {}, tmp_path / "never", target_curve=f, curve_keys=("peak",),
                   log=lambda m: None)
     assert not (tmp_path / "never").exists()
+
+
+def test_targets_from_two_scenes_run_both_tests_and_pin_the_tensile_strength(packings):
+    """A UCS target (compression) and a UTS target (direct tension) from t x 1.2, c x 1.1: every evaluation
+    runs both tests on the packing, c and t move apart (a tied factor cannot meet both), the UTS pins t."""
+    packs = _loaded(packings)[:1]
+    base = validate_params(BASE)
+    true = dict(base, tensile_strength=1.2 * base["tensile_strength"], cohesion=1.1 * base["cohesion"])
+    pos, rad, attrs = packs[0]
+    ucs = run_uniaxial(pos, rad, dict(true, scene="uniaxial"), attrs)["attrs"]["ucs"]
+    uts = run_uniaxial(pos, rad, dict(true, scene="tension"), attrs)["attrs"]["uts"]
+    cal = Calibration(packs, base, {"cohesion": None, "tensile_strength": None}, {"ucs": ucs, "uts": uts},
+                      tolerance={"ucs": 0.02, "uts": 0.02}, max_evaluations=6, log=lambda m: None)
+    assert cal.scenes == ["uniaxial", "tension"] and [g for g, _ in cal.groups] == ["cohesion", "tensile_strength"]
+    res = cal.run()
+    assert res["converged"], res["history"]
+    assert res["runs"] == 2 * res["evaluations"]  # one packing, two tests per evaluation
+    assert abs(res["uts_mean"] / uts - 1) <= 0.02 and abs(res["ucs_mean"] / ucs - 1) <= 0.02
+    assert res["parameters"]["tensile_strength"] == pytest.approx(true["tensile_strength"], rel=0.03)
+    assert res["per_seed"][0]["uts"] == pytest.approx(res["uts_mean"])
+
+
+def test_multi_test_cases_repeat_every_start_with_the_extra_target():
+    cfg = {"params": {}, "calibrate": {"packing": {"method": "random", "radius": 1e-3}, "seeds": 2,
+                                       "targets": {"ucs": 13.72e6, "strain_at_peak": 0.00197},
+                                       "alternatives": {"gamma~1.4": {"gamma": 1.4}},
+                                       "multi_test": {"targets": {"uts": 1.72e6}, "tolerance": {"uts": 0.03}}}}
+    cases = workflow_cases(cfg)
+    assert list(cases) == ["experiment", "gamma~1.4", "experiment+uts", "gamma~1.4+uts"]
+    assert cases["gamma~1.4+uts"]["targets"] == {"ucs": 13.72e6, "strain_at_peak": 0.00197, "uts": 1.72e6}
+    assert cases["gamma~1.4+uts"]["params"]["gamma"] == 1.4 and cases["gamma~1.4+uts"]["tolerance"]["uts"] == 0.03
+    assert cases["experiment"]["targets"] == {"ucs": 13.72e6, "strain_at_peak": 0.00197}
+    cfg["calibrate"]["multi_test"] = {"targets": {"ucs": 1e7}}
+    with pytest.raises(InputError, match="calibrate.multi_test.targets: give targets the main case does not have"):
+        workflow_cases(cfg)
+
+
+def test_uniqueness_compares_the_starts_without_and_with_the_extra_target():
+    from jcfpm.calibrate import uniqueness, uniqueness_text
+
+    def case(c, t, e, g, ok=True):
+        return {"summary": {"all_parameters": {"cohesion": c, "tensile_strength": t, "young": e, "gamma": g},
+                            "converged": ok}}
+
+    cases = {"experiment": case(10e6, 3.8e6, 15e9, 1.45), "cohesion~6e+06": case(7e6, 3.9e6, 15e9, 1.45),
+             "gamma~1.4": case(11e6, 4e6, 18e9, 1.4, ok=False),
+             "experiment+uts": case(9e6, 3.9e6, 15e9, 1.45), "cohesion~6e+06+uts": case(8e6, 3.9e6, 15e9, 1.45),
+             "gamma~1.4+uts": case(6e6, 4.2e6, 18e9, 1.4), "radius~0.0008": case(5e6, 2e6, 10e9, 1.45)}
+    u = uniqueness(cases, "experiment")
+    assert u["starts"] == ["experiment", "cohesion~6e+06", "gamma~1.4"] and u["extra"] == ["uts"]
+    assert u["without"]["cohesion"]["spread_pct"] == pytest.approx(100 * (11 / 7 - 1))
+    assert u["same_gamma"]["1.45"]["with_extra"]["tensile_strength"]["spread_pct"] == pytest.approx(0.0)
+    assert u["same_gamma"]["1.45"]["with_extra"]["cohesion"]["spread_pct"] == pytest.approx(12.5)
+    assert u["converged_without"]["gamma~1.4"] is False and all(u["converged_with"].values())
+    text = uniqueness_text(u)
+    assert "γ = 1.45: with [%]" in text and "Converged: without 2/3, with 3/3." in text
+    assert uniqueness({"experiment": cases["experiment"]}, "experiment") is None

@@ -86,6 +86,7 @@ properties:
           ucs: {type: number, exclusiveMinimum: 0, description: "UCS [Pa]"}
           strain_at_peak: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: "strain at the peak [-]"}
           young_modulus: {type: number, exclusiveMinimum: 0, description: "secant modulus 10-50 % of the peak [Pa]"}
+          uts: {type: number, exclusiveMinimum: 0, description: "direct tensile strength [Pa] (every evaluation then runs the tension scene too)"}
           curve: {type: string, description: "CSV of an experimental curve: strain [-], stress [Pa] (sets ucs and strain_at_peak)"}
       tolerance:
         type: object
@@ -96,6 +97,29 @@ properties:
           ucs: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
           strain_at_peak: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
           young_modulus: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          uts: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      multi_test:
+        type: object
+        additionalProperties: false
+        description: "targets from another test scene (uts: direct tension): the main case and every alternative run again with them added (cases NAME+uts), to see whether they remove the non-uniqueness; omit to skip"
+        properties:
+          targets:
+            type: object
+            additionalProperties: false
+            minProperties: 1
+            description: "extra targets (not already in targets)"
+            properties:
+              uts: {type: number, exclusiveMinimum: 0, description: "direct tensile strength [Pa]"}
+              young_modulus: {type: number, exclusiveMinimum: 0, description: "secant modulus 10-50 % of the peak [Pa]"}
+          tolerance:
+            type: object
+            additionalProperties: false
+            default: {uts: 0.02}
+            description: relative tolerance of the extra targets
+            properties:
+              uts: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+              young_modulus: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        required: [targets]
       max_evaluations: {type: integer, minimum: 1, maximum: 200, default: 10, description: evaluations at most per case}
       alternatives:
         type: object
