@@ -129,6 +129,13 @@ def expand_sensitivity(config, runs=()):
     s = section(config)
     if s is None:
         return []
+    try:
+        import SALib  # noqa: F401
+    except ImportError:  # the other targets still work; `snakemake sensitivity` then fails in its report job
+        import warnings
+
+        warnings.warn("sensitivity: SALib is not installed (pip install SALib): the design has no runs")
+        return []
     if STUDY in (config.get("studies") or {}):
         raise InputError(f"studies.{STUDY}: this study name is reserved for the sensitivity section")
     pk = _packing(s)
