@@ -30,7 +30,7 @@ def main(argv=None):
 
 if __name__ == "__main__":
     if "snakemake" in globals():
-        sys.stdout = sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+        sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # line-buffered: the log shows progress live  # noqa: F821
         main(["--outdir", str(snakemake.output[0])])  # noqa: F821
     else:
         main()
