@@ -124,7 +124,7 @@ def test_did_you_mean_for_study_and_calibration_names():
     with pytest.raises(InputError, match="did you mean 'cohesion'"):
         check_free({"cohesio": None})
     with pytest.raises(InputError, match="did you mean 'ucs'"):
-        check_targets({"usc": 1e6})
+        check_targets({"uccs": 1e6})  # ("usc" is as close to uts as to ucs)
 
 
 def test_notebook_loads_a_run_and_a_study_and_draws_figures(short_run, tmp_path, monkeypatch):
