@@ -110,7 +110,7 @@ def plot_crack_density_modes(run, png):
     """Crack density per mode: fraction of the bonds of each cell broken in tension (top row) and in
     shear (bottom row), by contact point at rupture, x-z and y-z projections."""
     _need(run)
-    from .cracks import crack_midpoints
+    from .cracks import crack_density, crack_midpoints
 
     fin, cr = run["final"], run["cracks"]
     mid = crack_midpoints(fin) * 1e3
@@ -123,12 +123,7 @@ def plot_crack_density_modes(run, png):
     for r, mode in enumerate((1, 2)):
         name, _ = MODE_STYLE[mode]
         sel = cr["mode"] == mode
-        dens = []
-        for c in (0, 1):
-            allb, xe, ze = np.histogram2d(mid[:, c], mid[:, 2], bins=(bins[c], bins[2]))
-            brk, _, _ = np.histogram2d(pos[sel, c], pos[sel, 2], bins=(xe, ze))
-            with np.errstate(invalid="ignore", divide="ignore"):
-                dens.append((np.where(allb > 0, brk / np.maximum(allb, 1), np.nan).T, xe, ze))
+        dens = [crack_density(mid, None, c, (bins[c], bins[2]), points=pos[sel]) for c in (0, 1)]
         vmax = max([float(np.nanmax(d[0])) for d in dens if np.isfinite(d[0]).any()] + [1e-9])
         for c, axn in ((0, "x"), (1, "y")):
             ax = axes[r, c]

@@ -48,13 +48,15 @@ def peak_step(history):
     return int(history["step"][int(np.argmax(history["stress"]))])
 
 
-def crack_density(mid, broken, axis, bins):
+def crack_density(mid, broken, axis, bins, points=None):
     """Fraction of the bonds broken [-] per cell of the projection on the ``axis``-z plane:
     ``(fraction (nz, nx), x edges, z edges)``; cells without bonds are NaN.  Dividing by the bonds
     of each cell takes out the specimen's shape (a cylinder projects fewer bonds near its edges),
-    so what remains is where the cracks concentrate."""
+    so what remains is where the cracks concentrate.  The broken bonds are counted at ``points``
+    (m,3) when given (e.g. their contact points at rupture), else at ``mid[broken]``."""
     allb, xe, ze = np.histogram2d(mid[:, axis], mid[:, 2], bins=bins)
-    brk, _, _ = np.histogram2d(mid[broken, axis], mid[broken, 2], bins=(xe, ze))
+    pts = mid[broken] if points is None else points
+    brk, _, _ = np.histogram2d(pts[:, axis], pts[:, 2], bins=(xe, ze))
     with np.errstate(invalid="ignore", divide="ignore"):
         frac = np.where(allb > 0, brk / np.maximum(allb, 1), np.nan)
     return frac.T, xe, ze

@@ -217,6 +217,14 @@ class Scene:
         """Bonds per particle (2 * bonds / n) at creation."""
         return 2.0 * self.n_bonds / max(self.n, 1)
 
+    def attached(self):
+        """(n,) bool: spheres that still have a live interaction (the others the specimen has shed)."""
+        live = self.state[: self.n_act] != DEAD
+        out = np.zeros(self.n, dtype=bool)
+        out[self.ia[: self.n_act][live]] = True
+        out[self.ib[: self.n_act][live]] = True
+        return out
+
     def kinetic_energy(self):
         """Translational + rotational kinetic energy [J]."""
         return float(0.5 * np.sum(self.mass * np.sum(self.vel ** 2, axis=1))

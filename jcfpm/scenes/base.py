@@ -215,10 +215,7 @@ class LoadTest:
         if d > ESCAPE_FACTOR * self.size:
             # a sphere the specimen has shed (no interaction left: debris flying off a broken
             # specimen at a finite speed) is not a blow-up; an attached one this far away is
-            live = sc.state[: sc.n_act] != 0
-            attached = np.zeros(sc.n, dtype=bool)
-            attached[sc.ia[: sc.n_act][live]] = True
-            attached[sc.ib[: sc.n_act][live]] = True
+            attached = sc.attached()
             da = far[attached].max() if attached.any() else 0.0
             if da > ESCAPE_FACTOR * self.size:
                 return f"a sphere is {da / self.size:.1f} specimen sizes from the centre"

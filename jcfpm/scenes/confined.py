@@ -165,12 +165,8 @@ class ConfinedCompression(PlatenTest):
 
     def _apply(self, scale):
         sc = self.sc
-        live = sc.state[: sc.n_act] != 0
-        attached = np.zeros(sc.n, dtype=bool)
-        attached[sc.ia[: sc.n_act][live]] = True
-        attached[sc.ib[: sc.n_act][live]] = True
         n = surface_forces(sc.pos, sc.radius, scale * self.p, str(self.attrs.get("shape", "cylinder")), sc.f_ext,
-                           attached)
+                           sc.attached())
         self.n_surface = n
         if sc.step < self.hydro_steps:
             fz = scale * self.p * self.area
