@@ -163,3 +163,43 @@ def test_bad_config_stops_the_workflow_before_any_job(tmp_path, old, new, messag
     assert r.returncode != 0
     assert message in r.stdout + r.stderr
     assert not (tmp_path / "results").exists()
+
+
+def _without_sensitivity_ranges(text):
+    """quick.yaml with the sensitivity section's ``ranges`` block cut out (its indented lines)."""
+    lines, out, skipping = text.splitlines(), [], False
+    for line in lines:
+        if line.startswith("  ranges:"):
+            skipping = True
+            continue
+        if skipping and line.startswith("    "):
+            continue
+        skipping = False
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def test_config_without_sensitivity_section_is_valid(tmp_path):
+    """A profile that leaves the (optional) sensitivity study out must still validate and plan its runs."""
+    pytest.importorskip("snakemake")
+    copy_workflow(tmp_path)
+    cfg = tmp_path / "config" / "quick.yaml"
+    text = cfg.read_text()
+    start = text.index("sensitivity:")
+    end = text.index("packing_table:")
+    cfg.write_text(text[:start] + text[end:])
+    r = run_snakemake(tmp_path, "-n")
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    assert "simulate" in r.stdout + r.stderr
+
+
+def test_enabled_sensitivity_without_ranges_is_refused(tmp_path):
+    pytest.importorskip("snakemake")
+    copy_workflow(tmp_path)
+    cfg = tmp_path / "config" / "quick.yaml"
+    cfg.write_text(_without_sensitivity_ranges(cfg.read_text()))
+    assert "ranges:" not in cfg.read_text().split("packing_table:")[0].split("sensitivity:")[1]
+    r = run_snakemake(tmp_path, "-n", "sensitivity")
+    assert r.returncode != 0
+    assert "sensitivity.ranges" in r.stdout + r.stderr
+    assert not (tmp_path / "results").exists()

@@ -163,7 +163,8 @@ properties:
           cohesion: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, description: "bond cohesion c [Pa]"}
           friction_deg: {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 90}, minItems: 2, maxItems: 2, description: "local friction angle phi_b [deg]"}
           gamma: {type: array, items: {type: number, minimum: 1}, minItems: 2, maxItems: 2, description: "interaction range coefficient [-]"}
-    required: [ranges]
+    # ranges are required only when the study is enabled: jcfpm.sensitivity.section checks that (a schema
+    # `required` would also reject the disabled default that a config without this section gets)
   packing_table:
     type: object
     additionalProperties: false
