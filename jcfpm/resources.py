@@ -25,7 +25,11 @@ Steps (the most the run can take; it usually stops earlier, once the stress has 
 ``stop_fraction`` of the peak)::
 
     dt    = dt_safety * r (1 - fuzz) * sqrt(density / young)
-    steps = min(max_steps, ceil(max_strain / (strain_rate * dt)))
+    steps = min(max_steps, ceil(max_strain / (strain_rate * dt)) + hydro)
+
+``hydro`` = 0, except for the confined scene under pressure: its hydrostatic phase, 20 transit
+times of a P wave over the specimen, ``20 (H - 2 r) / (sqrt(young / density) dt)`` (1 950 steps of
+the 1.25 mm cylinder).
 
 Wall time of ``simulate`` on ``t`` threads and the request (minutes, rounded up)::
 
@@ -100,14 +104,21 @@ def expected_spheres(method, radius, fuzz=0.0, shape="cylinder", diameter=0.05, 
     return max(1, int(round(phi * v_inner / v_sphere)))
 
 
-def run_steps(params, radius, fuzz=0.0):
-    """Most steps a run can take: ``min(max_steps, max_strain / (strain_rate dt))`` (module doc).
+def run_steps(params, radius, fuzz=0.0, height=0.1):
+    """Most steps a run can take: ``min(max_steps, max_strain / (strain_rate dt))`` (module doc),
+    plus, for the confined scene under pressure, its hydrostatic phase (20 P-wave transits of the
+    specimen, ``height`` [m]: :func:`jcfpm.scenes.confined.hydrostatic_steps`).
     ``params``: the run's parameters (missing ones take the defaults of :mod:`jcfpm.params`)."""
     from .params import validate_params
 
     p = validate_params(dict(params or {}))
     dt = p["dt_safety"] * float(radius) * (1.0 - float(fuzz)) * math.sqrt(p["density"] / p["young"])
-    return int(min(p["max_steps"], math.ceil(p["max_strain"] / (p["strain_rate"] * dt))))
+    steps = math.ceil(p["max_strain"] / (p["strain_rate"] * dt))
+    if p["scene"] == "confined" and p["confining_pressure"] > 0:
+        from .scenes.confined import hydrostatic_steps
+
+        steps += hydrostatic_steps(max(float(height) - 2.0 * float(radius), 0.0), p["young"], p["density"], dt)[1]
+    return int(min(p["max_steps"], steps))
 
 
 def simulate_threads(n_spheres):
@@ -159,7 +170,9 @@ def run_request(run, specimen=None, attempt=1, threads=None):
     :func:`simulate_threads`."""
     pk = run["packing"]
     n = expected_spheres(pk["method"], pk["radius"], pk.get("fuzz", 0.0), **(specimen or _CYLINDER))
-    steps = run_steps(run.get("params"), pk["radius"], pk.get("fuzz", 0.0))
+    spec = specimen or _CYLINDER
+    height = float(spec["box"][2]) if spec.get("shape") == "box" else float(spec.get("height", 0.1))
+    steps = run_steps(run.get("params"), pk["radius"], pk.get("fuzz", 0.0), height)
     return dict(simulate_request(n, steps, pk["method"], threads, attempt), spheres=n, steps=steps)
 
 

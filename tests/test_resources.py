@@ -56,3 +56,16 @@ def test_pack_request_and_table():
     assert q["runtime"] >= R.RUNTIME_MIN and q["mem_mb"] >= R.MEM_MIN and q["spheres"] > 1_500_000
     table = R.request_table()
     assert table.count("\n") == 11 and "| random | 0.5 mm |" in table
+
+
+def test_confined_runs_ask_for_their_hydrostatic_phase():
+    """20 P-wave transits of the 97.5 mm the centres span: (H - 2r) / (dt_safety r) per transit
+    (dt = dt_safety r / c), 97.5 steps at 1.25 mm, so 1 950 steps on top of the axial phase."""
+    from jcfpm.resources import run_request
+
+    pk = dict(method="random", radius=1.25e-3, fuzz=0.0)
+    zero = run_request(dict(packing=pk, params=dict(scene="confined", confining_pressure=0.0)))
+    conf = run_request(dict(packing=pk, params=dict(scene="confined", confining_pressure=2e6)))
+    uni = run_request(dict(packing=pk, params={}))
+    assert zero["steps"] == uni["steps"]  # p = 0 is the uniaxial test
+    assert conf["steps"] - uni["steps"] == 1950
