@@ -7,7 +7,8 @@ the index in the input packing of stored sphere ``i``.
 
 Boundary (set by the test scene, read by the integrator): ``fixed`` (n,6) uint8, a
 degree of freedom whose acceleration is blocked (x, y, z, then rotations about x, y, z),
-and ``f_ext`` (n,3) [N], external forces added when ``has_ext`` is set.
+and ``f_ext`` (n,3) [N], external forces added when ``has_ext`` is set; rigid walls moving at a
+set velocity (``wall_*`` arrays, empty without walls: :mod:`jcfpm.core.walls`).
 
 Interactions (capacity m, ``n_act`` used): the arrays the contact law declares
 (``law.INTER_ARRAYS``; every law has the pair ``ia < ib`` (int32), ``state`` (0 erased),
@@ -24,6 +25,7 @@ import math
 import numpy as np
 
 from ..laws import get_law
+from . import walls
 from .integrate import build_csr
 from .neighbours import pairs_within, spatial_order
 
@@ -59,6 +61,7 @@ class Scene:
         self.t = np.zeros((n, 3))
         self.dt = params["dt_safety"] * float(np.min(self.radius * math.sqrt(rho / params["young"])))
         self.mat = self.law.material(params)
+        walls.no_walls(self)  # a scene that has rigid walls sets them (jcfpm.core.walls.set_walls)
         self._make_bonds()
 
     # ------------------------------------------------------------------ bonds
@@ -149,6 +152,7 @@ class Scene:
         self.flag = np.zeros(len(keys_c), dtype=np.uint8)
         self.pos_ref = self.pos.copy()
         self.disp2 = np.zeros(n)
+        walls.rebuild(self, margin)
 
     # ------------------------------------------------------------------ time stepping
     def prepare(self, margin):
@@ -210,6 +214,8 @@ class Scene:
                 setattr(self, k, int(v) if isinstance(v, (np.integer, int)) else float(v))
         if "crack_point" not in arrays:  # a checkpoint written before the rupture records
             self._alloc_cracks()
+        if "wall_normal" not in arrays:  # a checkpoint written before the walls
+            walls.no_walls(self)
         return self
 
     # ------------------------------------------------------------------ summaries

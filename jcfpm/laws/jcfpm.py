@@ -49,7 +49,9 @@ import numpy as np
 from numba import njit, prange
 
 from .._jit import JIT_FLAGS, PAR_FLAGS
+from ..core import walls as _walls
 from ..core.integrate import add_tail_forces, gather_forces, leapfrog
+from ..core.walls import wall_forces, wall_shift2
 from ..paramtable import Param
 
 NAME = "jcfpm"
@@ -391,17 +393,19 @@ def run_steps(n_steps, step0, n_act, n_bonds, n_csr,
               ia, ib, state, init_d, dmax, shear, normal, force, pen,
               broken_mode, broken_step, crack_point, crack_normal, crack_energy, ptr, ent, cand_a, cand_b, cand_link, flag,
               pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref, disp2,
-              dt, damping, mat, rebuild_disp2):
+              dt, damping, mat, rebuild_disp2, walls):
     """Advance ``n_steps`` steps from step number ``step0`` without returning to Python.
 
     One step, in Yade's engine order: detect new contacts -> law on every interaction ->
-    sum forces on spheres (core reduction) -> leapfrog with damping and the scene's
+    sum forces on spheres (core reduction) -> rigid walls' contacts, if the scene has walls
+    (``walls``: :func:`jcfpm.core.walls.kernel_args`) -> leapfrog with damping and the scene's
     boundary (core integrator).  Returns ``(steps_done, code, n_act)``: ``DONE`` when the
-    steps are done, ``REBUILD`` when a sphere has moved more than half the Verlet margin
-    since the last neighbour-list build (after finishing that step), ``GROW`` when the
+    steps are done, ``REBUILD`` when a sphere (or a wall) has moved more than half the Verlet
+    margin since the last neighbour-list build (after finishing that step), ``GROW`` when the
     interaction arrays are full (before the step, which is then redone).
     """
     n = pos.shape[0]
+    has_walls = walls[0].shape[0] > 0
     for s in range(n_steps):
         n_new = mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag)
         if n_new > 0:
@@ -416,8 +420,12 @@ def run_steps(n_steps, step0, n_act, n_bonds, n_csr,
         gather_forces(n, ptr, ent, force, normal, pen, radius, f, t)
         if n_act > n_csr:
             add_tail_forces(n_csr, n_act, ia, ib, force, normal, pen, radius, f, t)
+        if has_walls:
+            wall_forces(step0 + s, dt, walls, pos, vel, angvel, radius, f, t)
         mx = leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping,
                       pos_ref, disp2)
+        if has_walls:
+            mx = max(mx, wall_shift2(step0 + s + 1, dt, walls))
         if mx > rebuild_disp2:
             return s + 1, REBUILD, n_act
     return n_steps, DONE, n_act
@@ -462,12 +470,13 @@ def advance(sc, n_steps, damping):
                      sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
                      sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia,
                      sc.fixed, sc.f_ext, sc.has_ext, sc.f, sc.t, sc.pos_ref, sc.disp2,
-                     sc.dt, damping, sc.mat, (0.5 * sc.margin) ** 2)
+                     sc.dt, damping, sc.mat, (0.5 * sc.margin) ** 2, _walls.kernel_args(sc))
 
 
 def compute_forces(sc, step=0):
-    """The law on every interaction of ``sc`` and the sphere sums ``f``, ``t``, without moving
-    anything (updates the interactions' own state)."""
+    """The law on every interaction of ``sc`` and the sphere sums ``f``, ``t`` (with the walls'
+    contacts, the walls where they stand at ``step``), without moving anything (updates the
+    interactions' own state)."""
     interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
                        sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
                        sc.broken_mode, sc.broken_step, sc.crack_point, sc.crack_normal, sc.crack_energy,
@@ -475,6 +484,8 @@ def compute_forces(sc, step=0):
     gather_forces(sc.n, sc.ptr, sc.ent, sc.force, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
     if sc.n_act > sc.n_csr:
         add_tail_forces(sc.n_csr, sc.n_act, sc.ia, sc.ib, sc.force, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
+    if _walls.n_walls(sc):
+        wall_forces(step, sc.dt, _walls.kernel_args(sc), sc.pos, sc.vel, sc.angvel, sc.radius, sc.f, sc.t)
 
 
 def elastic_energy(sc):
