@@ -46,6 +46,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
+
+from ._jit import JIT_FLAGS
 
 #: Yade's defaults (Law2_ScGeom_JCFpmPhys_JointedCohesiveFrictionalPM)
 MOMENT_RADIUS_FACTOR = 5.0
@@ -93,6 +96,64 @@ def crack_table(broken_mode, broken_step, crack_point, crack_normal, crack_energ
     }
 
 
+@njit(**JIT_FLAGS)
+def _cluster(pos, steps, window, t_win, cluster):
+    """The clustering loop of :func:`cluster_events`, compiled (a run of the 0.5 mm cylinder has
+    about 10^5 cracks).  Cracks in order; an event is open while the steps since its last crack are
+    fewer than its temporal window (that of its first crack); a crack joins the event of the nearest
+    crack of the open events (events in the order they opened, their cracks in the order they came,
+    the first of equal distances) that lies within the new crack's spatial window, else it opens an
+    event.  Returns (event of each crack, first crack of each event, last crack step of each event)."""
+    n = steps.shape[0]
+    ev = np.full(n, -1, dtype=np.int64)
+    first = np.empty(n, dtype=np.int64)
+    last = np.empty(n, dtype=np.int64)
+    length = np.empty(n, dtype=np.int64)
+    tail = np.empty(n, dtype=np.int64)  # last member of each event
+    nxt = np.full(n, -1, dtype=np.int64)  # next member of the same event, in joining order
+    open_ev = np.empty(n, dtype=np.int64)
+    n_open = 0
+    m = 0
+    for i in range(n):
+        s = steps[i]
+        kept = 0
+        for q in range(n_open):
+            e = open_ev[q]
+            if s - last[e] < length[e]:
+                open_ev[kept] = e
+                kept += 1
+        n_open = kept
+        join = -1
+        if cluster:
+            best = np.inf
+            for q in range(n_open):
+                j = first[open_ev[q]]
+                while j >= 0:
+                    dx = pos[j, 0] - pos[i, 0]
+                    dy = pos[j, 1] - pos[i, 1]
+                    dz = pos[j, 2] - pos[i, 2]
+                    d = np.sqrt(dx * dx + dy * dy + dz * dz)
+                    if d < window[i] and d < best:
+                        best = d
+                        join = ev[j]
+                    j = nxt[j]
+        if join < 0:
+            join = m
+            m += 1
+            first[join] = i
+            last[join] = s
+            length[join] = t_win[i]
+            tail[join] = i
+            open_ev[n_open] = join
+            n_open += 1
+        else:
+            last[join] = s
+            nxt[tail[join]] = i
+            tail[join] = i
+        ev[i] = join
+    return ev, first[:m].copy(), last[:m].copy()
+
+
 def cluster_events(cracks, young, density, dt, radius_factor=MOMENT_RADIUS_FACTOR, cluster=CLUSTER_MOMENTS):
     """Cluster the cracks (in order) into events (module docstring).
 
@@ -108,42 +169,17 @@ def cluster_events(cracks, young, density, dt, radius_factor=MOMENT_RADIUS_FACTO
     window = radius_factor * np.asarray(rsum, dtype=float)  # spatial window [m]
     vp = math.sqrt(young / density)  # P-wave speed of the material [m/s]
     t_win = np.floor(window / (vp * dt)).astype(np.int64)  # temporal window [steps]
-    ev = np.full(n, -1, dtype=np.int64)
-    first, last, length = [], [], []  # per event: first crack, last crack step, temporal window
-    members = []
-    open_ev = []
-    for i in range(n):
-        s = steps[i]
-        open_ev = [e for e in open_ev if s - last[e] < length[e]]
-        join = -1
-        if cluster and open_ev:
-            cand = np.concatenate([members[e] for e in open_ev])
-            d = np.sqrt(np.sum((pos[cand] - pos[i]) ** 2, axis=1))
-            ok = d < window[i]
-            if ok.any():
-                join = int(ev[cand[np.flatnonzero(ok)[np.argmin(d[ok])]]])
-        if join < 0:
-            join = len(first)
-            first.append(i)
-            last.append(s)
-            length.append(int(t_win[i]))
-            members.append(np.array([i], dtype=np.int64))
-            open_ev.append(join)
-        else:
-            last[join] = s
-            members[join] = np.append(members[join], i)
-        ev[i] = join
-    m = len(first)
+    ev, fi, last = _cluster(pos, steps, window, t_win, bool(cluster))
+    m = len(fi)
     n_cracks = np.bincount(ev, minlength=m).astype(np.int64) if n else np.zeros(0, np.int64)
     energy = np.bincount(ev, weights=np.asarray(cracks["energy"], float), minlength=m) if n else np.zeros(0)
     centroid = np.zeros((m, 3))
     for c in range(3):
         if n:
             centroid[:, c] = np.bincount(ev, weights=pos[:, c], minlength=m) / np.maximum(n_cracks, 1)
-    fi = np.asarray(first, dtype=np.int64)
     events = {
         "step": steps[fi] if m else np.zeros(0, np.int64),
-        "end_step": np.asarray(last, dtype=np.int64),
+        "end_step": last,
         "time": np.asarray(cracks["time"], float)[fi] if m else np.zeros(0),
         "strain": np.asarray(cracks["strain"], float)[fi] if m else np.zeros(0),
         "position": centroid,

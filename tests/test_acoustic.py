@@ -67,3 +67,50 @@ def test_snapshot_command_writes_the_picture(small_run, tmp_path, capsys):
     assert cli.main(["inspect", str(small_run), "--snapshot", str(tmp_path / "u.png"),
                      "--snapshot-color", "displacement"]) == 0
     assert (tmp_path / "u.png").stat().st_size > 20000
+
+
+def _cluster_by_definition(pos, steps, window, t_win):
+    """The clustering rule of jcfpm.acoustic written out plainly (lists, numpy distances)."""
+    ev = np.full(len(steps), -1)
+    last, length, members, open_ev = [], [], [], []
+    for i, s in enumerate(steps):
+        open_ev = [e for e in open_ev if s - last[e] < length[e]]
+        join = -1
+        if open_ev:
+            cand = np.concatenate([members[e] for e in open_ev])
+            d = np.sqrt(np.sum((pos[cand] - pos[i]) ** 2, axis=1))
+            ok = d < window[i]
+            if ok.any():
+                join = int(ev[cand[np.flatnonzero(ok)[np.argmin(d[ok])]]])
+        if join < 0:
+            join = len(last)
+            last.append(s)
+            length.append(int(t_win[i]))
+            members.append(np.array([i]))
+            open_ev.append(join)
+        else:
+            last[join] = s
+            members[join] = np.append(members[join], i)
+        ev[i] = join
+    return ev
+
+
+@pytest.mark.parametrize("n, span, box", [(400, 3000, 0.05), (3000, 1500, 0.03)])
+def test_compiled_clustering_follows_the_rule(n, span, box):
+    """The compiled clustering loop gives the events of the plain rule, crack by crack, on random
+    crack sets where events merge, close and reopen (bursts within and beyond the windows)."""
+    from jcfpm.acoustic import cluster_events
+
+    rng = np.random.default_rng(n)
+    steps = np.sort(rng.integers(0, span, n)).astype(np.int64)
+    pos = rng.uniform(0.0, box, (n, 3))
+    cracks = dict(step=steps, position=pos, window_radius=rng.uniform(1e-3, 3e-3, n), energy=np.ones(n),
+                  time=steps * 1e-7, strain=steps * 1e-7, area=np.full(n, 1e-6))
+    young, rho, dt = 17e9, 2400.0, 1.2e-7
+    events, idx = cluster_events(cracks, young, rho, dt)
+    window = 5.0 * cracks["window_radius"]
+    t_win = np.floor(window / (np.sqrt(young / rho) * dt)).astype(np.int64)
+    expected = _cluster_by_definition(pos, steps, window, t_win)
+    assert np.array_equal(idx, expected)
+    assert 5 < len(events["step"]) < n  # some cracks joined events, some opened new ones
+    assert events["n_cracks"].sum() == n
