@@ -98,59 +98,81 @@ def crack_table(broken_mode, broken_step, crack_point, crack_normal, crack_energ
 
 @njit(**JIT_FLAGS)
 def _cluster(pos, steps, window, t_win, cluster):
-    """The clustering loop of :func:`cluster_events`, compiled (a run of the 0.5 mm cylinder has
-    about 10^5 cracks).  Cracks in order; an event is open while the steps since its last crack are
-    fewer than its temporal window (that of its first crack); a crack joins the event of the nearest
-    crack of the open events (events in the order they opened, their cracks in the order they came,
-    the first of equal distances) that lies within the new crack's spatial window, else it opens an
-    event.  Returns (event of each crack, first crack of each event, last crack step of each event)."""
+    """The clustering loop of :func:`cluster_events`, compiled, with the open events' cracks in a
+    grid of cells as large as the largest spatial window (a run of the 0.5 mm cylinder has about
+    10^5 cracks, and an event that keeps growing would otherwise be searched whole for every new
+    crack).  Cracks in order; an event is open while the steps since its last crack are fewer than
+    its temporal window (that of its first crack) and, once closed, never reopens; a crack joins
+    the event of the nearest crack of an open event within the new crack's spatial window (equal
+    distances: the older event, then the older crack, the order of the rule written out in the
+    tests), else it opens an event.  Returns (event of each crack, first crack of each event, last
+    crack step of each event)."""
     n = steps.shape[0]
     ev = np.full(n, -1, dtype=np.int64)
     first = np.empty(n, dtype=np.int64)
     last = np.empty(n, dtype=np.int64)
     length = np.empty(n, dtype=np.int64)
-    tail = np.empty(n, dtype=np.int64)  # last member of each event
-    nxt = np.full(n, -1, dtype=np.int64)  # next member of the same event, in joining order
-    open_ev = np.empty(n, dtype=np.int64)
-    n_open = 0
+    if n == 0:
+        return ev, first[:0].copy(), last[:0].copy()
+    h = 0.0
+    for i in range(n):
+        h = max(h, window[i])
+    h = max(h, 1e-300)
+    lo = np.empty(3)
+    dims = np.empty(3, dtype=np.int64)
+    for c in range(3):
+        lo[c] = np.min(pos[:, c])
+        dims[c] = int((np.max(pos[:, c]) - lo[c]) / h) + 1
+    cell = np.empty((n, 3), dtype=np.int64)
+    for i in range(n):
+        for c in range(3):
+            cell[i, c] = min(int((pos[i, c] - lo[c]) / h), dims[c] - 1)
+    head = np.full(dims[0] * dims[1] * dims[2], -1, dtype=np.int64)  # cracks of (maybe) open events per cell
+    nxt = np.full(n, -1, dtype=np.int64)
     m = 0
     for i in range(n):
         s = steps[i]
-        kept = 0
-        for q in range(n_open):
-            e = open_ev[q]
-            if s - last[e] < length[e]:
-                open_ev[kept] = e
-                kept += 1
-        n_open = kept
         join = -1
         if cluster:
             best = np.inf
-            for q in range(n_open):
-                j = first[open_ev[q]]
-                while j >= 0:
-                    dx = pos[j, 0] - pos[i, 0]
-                    dy = pos[j, 1] - pos[i, 1]
-                    dz = pos[j, 2] - pos[i, 2]
-                    d = np.sqrt(dx * dx + dy * dy + dz * dz)
-                    if d < window[i] and d < best:
-                        best = d
-                        join = ev[j]
-                    j = nxt[j]
+            best_j = -1
+            for gx in range(max(cell[i, 0] - 1, 0), min(cell[i, 0] + 2, dims[0])):
+                for gy in range(max(cell[i, 1] - 1, 0), min(cell[i, 1] + 2, dims[1])):
+                    for gz in range(max(cell[i, 2] - 1, 0), min(cell[i, 2] + 2, dims[2])):
+                        g = (gx * dims[1] + gy) * dims[2] + gz
+                        prev = -1
+                        j = head[g]
+                        while j >= 0:
+                            e = ev[j]
+                            if s - last[e] >= length[e]:  # its event has closed for good: unlink
+                                j2 = nxt[j]
+                                if prev < 0:
+                                    head[g] = j2
+                                else:
+                                    nxt[prev] = j2
+                                j = j2
+                                continue
+                            dx = pos[j, 0] - pos[i, 0]
+                            dy = pos[j, 1] - pos[i, 1]
+                            dz = pos[j, 2] - pos[i, 2]
+                            d = np.sqrt(dx * dx + dy * dy + dz * dz)
+                            if d < window[i] and (d < best or (d == best and (e < ev[best_j] or (e == ev[best_j] and j < best_j)))):
+                                best = d
+                                best_j = j
+                            prev = j
+                            j = nxt[j]
+            if best_j >= 0:
+                join = ev[best_j]
         if join < 0:
             join = m
             m += 1
             first[join] = i
-            last[join] = s
             length[join] = t_win[i]
-            tail[join] = i
-            open_ev[n_open] = join
-            n_open += 1
-        else:
-            last[join] = s
-            nxt[tail[join]] = i
-            tail[join] = i
+        last[join] = s
         ev[i] = join
+        g = (cell[i, 0] * dims[1] + cell[i, 1]) * dims[2] + cell[i, 2]
+        nxt[i] = head[g]
+        head[g] = i
     return ev, first[:m].copy(), last[:m].copy()
 
 
