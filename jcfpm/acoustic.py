@@ -99,14 +99,16 @@ def crack_table(broken_mode, broken_step, crack_point, crack_normal, crack_energ
 @njit(**JIT_FLAGS)
 def _cluster(pos, steps, window, t_win, cluster):
     """The clustering loop of :func:`cluster_events`, compiled, with the open events' cracks in a
-    grid of cells as large as the largest spatial window (a run of the 0.5 mm cylinder has about
-    10^5 cracks, and an event that keeps growing would otherwise be searched whole for every new
-    crack).  Cracks in order; an event is open while the steps since its last crack are fewer than
-    its temporal window (that of its first crack) and, once closed, never reopens; a crack joins
-    the event of the nearest crack of an open event within the new crack's spatial window (equal
-    distances: the older event, then the older crack, the order of the rule written out in the
-    tests), else it opens an event.  Returns (event of each crack, first crack of each event, last
-    crack step of each event)."""
+    grid of cells a quarter of the largest spatial window wide, searched in shells outward from
+    the new crack's cell and stopped once no closer crack can remain (a run of the 0.5 mm cylinder
+    breaks about 8 x 10^5 bonds, and an event that keeps growing in a shear band would otherwise be
+    searched whole for every new crack).  Cracks in order; an event is open while the steps since
+    its last crack are fewer than its temporal window (that of its first crack) and, once closed,
+    never reopens (its cracks are unlinked from the grid when met); a crack joins the event of the
+    nearest crack of an open event within the new crack's spatial window (equal distances: the
+    older event, then the older crack, the order of the rule written out in the tests), else it
+    opens an event.  Returns (event of each crack, first crack of each event, last crack step of
+    each event)."""
     n = steps.shape[0]
     ev = np.full(n, -1, dtype=np.int64)
     first = np.empty(n, dtype=np.int64)
@@ -117,16 +119,16 @@ def _cluster(pos, steps, window, t_win, cluster):
     h = 0.0
     for i in range(n):
         h = max(h, window[i])
-    h = max(h, 1e-300)
+    cs = max(h / 4.0, 1e-300)  # cell size [m]
     lo = np.empty(3)
     dims = np.empty(3, dtype=np.int64)
     for c in range(3):
         lo[c] = np.min(pos[:, c])
-        dims[c] = int((np.max(pos[:, c]) - lo[c]) / h) + 1
+        dims[c] = int((np.max(pos[:, c]) - lo[c]) / cs) + 1
     cell = np.empty((n, 3), dtype=np.int64)
     for i in range(n):
         for c in range(3):
-            cell[i, c] = min(int((pos[i, c] - lo[c]) / h), dims[c] - 1)
+            cell[i, c] = min(int((pos[i, c] - lo[c]) / cs), dims[c] - 1)
     head = np.full(dims[0] * dims[1] * dims[2], -1, dtype=np.int64)  # cracks of (maybe) open events per cell
     nxt = np.full(n, -1, dtype=np.int64)
     m = 0
@@ -136,31 +138,53 @@ def _cluster(pos, steps, window, t_win, cluster):
         if cluster:
             best = np.inf
             best_j = -1
-            for gx in range(max(cell[i, 0] - 1, 0), min(cell[i, 0] + 2, dims[0])):
-                for gy in range(max(cell[i, 1] - 1, 0), min(cell[i, 1] + 2, dims[1])):
-                    for gz in range(max(cell[i, 2] - 1, 0), min(cell[i, 2] + 2, dims[2])):
-                        g = (gx * dims[1] + gy) * dims[2] + gz
-                        prev = -1
-                        j = head[g]
-                        while j >= 0:
-                            e = ev[j]
-                            if s - last[e] >= length[e]:  # its event has closed for good: unlink
-                                j2 = nxt[j]
-                                if prev < 0:
-                                    head[g] = j2
-                                else:
-                                    nxt[prev] = j2
-                                j = j2
+            ci0 = cell[i, 0]
+            ci1 = cell[i, 1]
+            ci2 = cell[i, 2]
+            reach = int(window[i] / cs) + 1  # shells that can hold a crack within the window
+            for r in range(reach + 1):
+                if r >= 2 and (r - 1) * cs > min(best, window[i]):
+                    break  # every cell of this shell and beyond is farther than the best so far
+                for gx in range(max(ci0 - r, 0), min(ci0 + r + 1, dims[0])):
+                    for gy in range(max(ci1 - r, 0), min(ci1 + r + 1, dims[1])):
+                        for gz in range(max(ci2 - r, 0), min(ci2 + r + 1, dims[2])):
+                            if max(abs(gx - ci0), abs(gy - ci1), abs(gz - ci2)) != r:
                                 continue
-                            dx = pos[j, 0] - pos[i, 0]
-                            dy = pos[j, 1] - pos[i, 1]
-                            dz = pos[j, 2] - pos[i, 2]
-                            d = np.sqrt(dx * dx + dy * dy + dz * dz)
-                            if d < window[i] and (d < best or (d == best and (e < ev[best_j] or (e == ev[best_j] and j < best_j)))):
-                                best = d
-                                best_j = j
-                            prev = j
-                            j = nxt[j]
+                            # nearest point of this cell to the new crack
+                            q = 0.0
+                            for c, g, gi in ((0, gx, ci0), (1, gy, ci1), (2, gz, ci2)):
+                                if g < gi:
+                                    u = pos[i, c] - (lo[c] + (g + 1) * cs)
+                                    q += u * u
+                                elif g > gi:
+                                    u = (lo[c] + g * cs) - pos[i, c]
+                                    q += u * u
+                            dmin = np.sqrt(q)
+                            if dmin > window[i] or dmin > best:
+                                continue
+                            gcell = (gx * dims[1] + gy) * dims[2] + gz
+                            prev = -1
+                            j = head[gcell]
+                            while j >= 0:
+                                e = ev[j]
+                                if s - last[e] >= length[e]:  # its event has closed for good: unlink
+                                    j2 = nxt[j]
+                                    if prev < 0:
+                                        head[gcell] = j2
+                                    else:
+                                        nxt[prev] = j2
+                                    j = j2
+                                    continue
+                                dx = pos[j, 0] - pos[i, 0]
+                                dy = pos[j, 1] - pos[i, 1]
+                                dz = pos[j, 2] - pos[i, 2]
+                                d = np.sqrt(dx * dx + dy * dy + dz * dz)
+                                if d < window[i] and (d < best or (d == best and (
+                                        e < ev[best_j] or (e == ev[best_j] and j < best_j)))):
+                                    best = d
+                                    best_j = j
+                                prev = j
+                                j = nxt[j]
             if best_j >= 0:
                 join = ev[best_j]
         if join < 0:
@@ -170,9 +194,9 @@ def _cluster(pos, steps, window, t_win, cluster):
             length[join] = t_win[i]
         last[join] = s
         ev[i] = join
-        g = (cell[i, 0] * dims[1] + cell[i, 1]) * dims[2] + cell[i, 2]
-        nxt[i] = head[g]
-        head[g] = i
+        gcell = (cell[i, 0] * dims[1] + cell[i, 1]) * dims[2] + cell[i, 2]
+        nxt[i] = head[gcell]
+        head[gcell] = i
     return ev, first[:m].copy(), last[:m].copy()
 
 
