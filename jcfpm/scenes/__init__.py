@@ -5,6 +5,7 @@ here; ``jcfpm simulate --scene NAME`` (``--param scene=NAME``) then runs it.
 """
 from ..paramtable import Param
 from .base import PARAMS as _LOADING
+from .brazilian import BrazilianSplitting
 from .confined import ConfinedCompression
 from .tension import DirectTension
 from .uniaxial import UniaxialCompression
@@ -13,6 +14,7 @@ SCENES = {
     "uniaxial": UniaxialCompression,  # unconfined compression (thesis 4.4.2)
     "tension": DirectTension,  # direct tension: the loaded layers pulled apart
     "confined": ConfinedCompression,  # lateral pressure, then axial compression (thesis 6.2)
+    "brazilian": BrazilianSplitting,  # splitting test (ASTM C496): the cylinder on its side between platens
 }
 
 #: the loading parameters: which scene, what the scenes share, then each scene's own (``cls.PARAMS``)

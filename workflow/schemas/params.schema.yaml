@@ -99,6 +99,7 @@ properties:
     - uniaxial
     - tension
     - confined
+    - brazilian
     default: uniaxial
     description: test scene [-]
   strain_rate:
@@ -133,6 +134,20 @@ properties:
     maximum: 1000000000.0
     default: 0.0
     description: lateral confining pressure of the confined scene (sigma_3) [Pa]
+  platen_friction_deg:
+    type: number
+    minimum: 0.0
+    exclusiveMaximum: 90.0
+    default: 34.25
+    description: 'friction angle of the brazilian scene''s sphere-platen contacts
+      (default: the bond friction angle of Table 4.4) [deg]'
+  bearing_width:
+    type: number
+    minimum: 0.0
+    exclusiveMaximum: 1.0
+    default: 0.16666666666666666
+    description: 'width of the brazilian scene''s bearing strips over the diameter,
+      b/D (ASTM C496: 25 mm on 150 mm; 0 = bare platens) [-]'
   law:
     type: string
     enum:
