@@ -1,5 +1,6 @@
 # Copied from ../shared/reference/yade/yade_uniax.py (the scene of the stored Yade reference runs) for
-# benchmarks/yade_side_by_side.py; only change: density is a key (rho=, default 2400 as there).
+# benchmarks/yade_side_by_side.py; changes: density is a key (rho=, default 2400 as there), and steps=S1,S2 times
+# S1 steps then S2 - S1 more and exits (the steady-state rate of benchmarks/steady_state.py).
 # Yade 2023.02a reference run of the thesis uniaxial scene (JCFPM). Run: yade -n -j1 -x uniax_jcfpm3.py key=value ...
 from yade import pack
 import time, sys, json, math
@@ -38,6 +39,13 @@ nb = sum(1 for i in O.interactions if i.isReal)
 L0 = O.bodies[posIds[0]].state.pos[axis] - O.bodies[negIds[0]].state.pos[axis]
 ss2sc.interactionDetectionFactor = 1.; is2aabb.aabbEnlargeFactor = 1.
 t0 = time.time(); it0 = O.iter
+if 'steps' in args:  # steady-state timing (benchmarks/steady_state.py): S1 steps, then S2 - S1 more, each timed
+    s1, s2 = (int(x) for x in args['steps'].split(','))
+    O.run(s1, True); t1 = time.time() - t0
+    t2s = time.time(); O.run(s2 - s1, True); t2 = time.time() - t2s
+    json.dump(dict(yade_version='2023.02a', N=len(O.bodies), bonds_initial=nb, steps=[s1, s2], wall_first_s=t1,
+                   wall_rest_s=t2, steady_particle_steps_per_s=len(O.bodies) * (s2 - s1) / t2), open(out, 'w'))
+    sys.exit(0)
 O.run(10**9, True)
 wall = time.time()-t0; steps = O.iter-it0
 k = max(range(len(data['stress'])), key=lambda i: data['stress'][i])
