@@ -2,7 +2,8 @@
 # `snakemake -j2 --configfile config/quick.yaml` for the quick profile, `snakemake -j2 calibrate` for the
 # automatic calibration (jcfpm.calibrate), `snakemake -j2 stability` for the speed/accuracy and stability study,
 # `snakemake -j2 premise` for UCS/UTS against gamma (jcfpm.premise), `snakemake -j2 sensitivity` for the Morris
-# screening of the micro parameters (jcfpm.sensitivity).
+# screening of the micro parameters (jcfpm.sensitivity), `snakemake -j2 confinement` for sigma_1 against sigma_3
+# (jcfpm.confinement), `snakemake -j2 poisson` for the specimen's nu and dilatancy onset (jcfpm.poisson_study).
 import sys
 
 from snakemake.utils import min_version
@@ -32,10 +33,13 @@ include: "workflow/rules/failure_cases.smk"
 include: "workflow/rules/calibrate.smk"
 include: "workflow/rules/premise.smk"
 include: "workflow/rules/sensitivity.smk"
+include: "workflow/rules/confinement.smk"
 
 
 rule all:
     input:
         all_outputs(),
         premise_files(),
+        confinement_files(),
+        poisson_files(),
         sensitivity_in_all(),

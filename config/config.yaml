@@ -117,6 +117,12 @@ studies:
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
     vary: {friction_deg: [20.0, 27.0, 34.25, 40.0, 45.0]}   # phi_b [deg], Table 4.4: 34.25
     seeds: 3               # seeds per variant
+  confinement:             # issue 15: confined compression, sigma_1 against sigma_3 (jcfpm.confinement, `snakemake -j2 confinement`)
+    description: strength under a lateral confining pressure, Mohr-Coulomb fit
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case's packings
+    params: {scene: confined, stop_fraction: 0.7, max_strain: 0.02}   # stop 30 % past the peak (a confined specimen keeps much of it); room for the later peaks
+    vary: {confining_pressure: [0.0, 0.5e+6, 1.0e+6, 2.0e+6, 4.0e+6, 8.0e+6]}   # sigma_3 [Pa]; 0: the uniaxial test in the confined scene
+    seeds: 3               # seeds per pressure (the calibration case's packings)
 stability:                 # `snakemake -j2 stability` (also in `all`): speed against accuracy and stability map (issue 6)
   enabled: true            # run the stability study
   packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case

@@ -67,6 +67,51 @@ def test_premise_study_compares_compression_with_tension(quick):
     assert (res / "figures" / "premise_ratio.png").stat().st_size > 5000
 
 
+def test_confinement_study_fits_mohr_coulomb_and_zero_pressure_is_the_uniaxial_run(quick):
+    """Part of `all` (and `snakemake confinement`): three pressures on the quick box, one seed."""
+    import json
+
+    from jcfpm.io import read_run
+
+    res = quick / "results"
+    rows = list(csv.DictReader(open(res / "tables" / "confinement.csv")))
+    assert [float(r["sigma3_mpa"]) for r in rows] == [0.0, 1.0, 2.0]
+    s1 = [float(r["sigma1_mpa"]) for r in rows]
+    assert s1[1] > s1[0] + 1.0 and s1[2] > s1[1] + 1.0  # the peak rises by more than the pressure
+    for r in rows[1:]:
+        assert 0.0 < float(r["poisson_ratio"]) < 0.5
+        # the section carries the pressure (measured 0.99); the interior volume of this tiny box does not
+        assert float(r["lateral_section_ratio"]) == pytest.approx(1.0, abs=0.05)
+    fit = json.loads((res / "confinement" / "summary.json").read_text())["fit"]
+    assert 1.0 < fit["k"] < 20.0 and 0.0 < fit["phi_deg"] < 90.0 and fit["cohesion_mpa"] > 0
+    assert fit["ucs_fit_mpa"] == pytest.approx(s1[0], rel=0.2)
+    # p = 0 in the confined scene is the uniaxial test: the calibration run's peak, bit for bit
+    uni = read_run(quick / "results/runs/calibration/base/seed~1.h5")["attrs"]
+    zero = read_run(quick / "results/runs/confinement/confining_pressure~0/seed~1.h5")["attrs"]
+    assert zero["scene"] == "confined" and zero["peak_stress"] == uni["peak_stress"]
+    assert "Richart" in (res / "confinement" / "report.md").read_text()
+    for f in ("confinement_envelope", "confinement_curves"):
+        assert (res / "figures" / f"{f}.png").stat().st_size > 5000 and (res / "figures" / f"{f}.pdf").exists()
+
+
+def test_poisson_study_maps_particle_nu_to_the_specimen(quick):
+    """Part of `all` (and `snakemake poisson`): the poisson study's two runs and the calibration case."""
+    import json
+
+    res = quick / "results"
+    rows = list(csv.DictReader(open(res / "tables" / "poisson.csv")))
+    assert [float(r["particle_nu"]) for r in rows] == [0.15, 0.3]
+    for r in rows:
+        assert 0.0 < float(r["specimen_nu"]) < 0.5
+        nu = float(r["particle_nu"])
+        assert float(r["voigt_nu"]) == pytest.approx((1 - nu) / (4 + nu), rel=1e-5)  # CSV: 6 digits
+    s = json.loads((res / "poisson" / "summary.json").read_text())
+    assert s["mapping"]["calibration"]["runs"] == 2 and _is_number(str(s["mapping"]["slope"]))
+    assert "dilatancy" in (res / "poisson" / "report.md").read_text()
+    for f in ("poisson_nu", "poisson_volumetric"):
+        assert (res / "figures" / f"{f}.png").stat().st_size > 5000
+
+
 def test_stability_outputs_exist_and_the_diverged_cell_is_recorded(quick):
     res = quick / "results"
     rows = list(csv.DictReader(open(res / "stability" / "summary.csv")))
@@ -96,7 +141,7 @@ def test_summary_is_readable_with_the_documented_helper(quick):
 
     df = load_runs(quick / "results" / "summary.h5")
     assert set(df.study) == {"calibration", "size", "gamma", "cohesion", "packing", "fuzz", "premise", "young",
-                             "poisson", "friction"}
+                             "poisson", "friction", "confinement"}
     # the E, nu and phi studies: their default variant is the calibration run, shared (one file)
     young = df[df.study == "young"].set_index("young")
     assert young.loc[17e9, "file"] == df[(df.study == "calibration") & (df.seed == 1)].file.iloc[0]

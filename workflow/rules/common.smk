@@ -277,3 +277,43 @@ def sensitivity_files():
 def sensitivity_in_all():
     """The sensitivity outputs when `sensitivity.in_all` is true (its cost: docs/sensitivity.md)."""
     return sensitivity_files() if _sensitivity.in_all(config) else []
+
+
+# ----------------------------------------------------------------------------- confinement, poisson (confinement.smk)
+def _study_index(*studies):
+    """(study, path, seed, params) of the runs of ``studies`` (a shared run appears under the file that holds it)."""
+    return [{k: r[k] for k in ("study", "path", "seed", "params")} for r in RUNS if r["study"] in studies]
+
+
+def confinement_index():
+    return _study_index("confinement")
+
+
+def confinement_run_files():
+    return sorted({r["path"] for r in confinement_index()})
+
+
+def confinement_files():
+    """The confinement outputs (none without a confinement study)."""
+    if not confinement_index():
+        return []
+    return (["results/tables/confinement.csv", "results/tables/confinement.md", "results/confinement/report.md",
+             "results/confinement/summary.json"]
+            + [f"results/figures/confinement_{n}.{ext}" for n in ("envelope", "curves") for ext in ("png", "pdf")])
+
+
+def poisson_index():
+    """The poisson study's runs and the calibration case's (its nu and dilatancy onset)."""
+    return _study_index("poisson", "calibration")
+
+
+def poisson_run_files():
+    return sorted({r["path"] for r in poisson_index()})
+
+
+def poisson_files():
+    """The Poisson/dilatancy outputs (none without a poisson study)."""
+    if not any(r["study"] == "poisson" for r in poisson_index()):
+        return []
+    return (["results/tables/poisson.csv", "results/poisson/report.md", "results/poisson/summary.json"]
+            + [f"results/figures/poisson_{n}.{ext}" for n in ("nu", "volumetric") for ext in ("png", "pdf")])

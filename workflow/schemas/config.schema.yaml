@@ -227,6 +227,39 @@ properties:
   studies:
     type: object
     description: the studies, by name (calibration, size, gamma, cohesion, packing, fuzz, or your own)
+    properties:
+      confinement:
+        description: "confined compression (issue 15, jcfpm.confinement, `snakemake -j2 confinement`): the confined scene at every confining pressure; sigma_1 at the peak against sigma_3, Mohr-Coulomb fit; results/confinement/"
+        allOf:
+          - $ref: "#/definitions/study"
+          - properties:
+              params:
+                properties:
+                  scene: {const: confined, description: "the confined scene (jcfpm.scenes.confined)"}
+                required: [scene]
+              vary:
+                properties:
+                  confining_pressure:
+                    type: array
+                    minItems: 2
+                    items: {type: number, minimum: 0, maximum: 1.0e+8}
+                    description: "confining pressures sigma_3 [Pa] (0: the uniaxial test); the fit needs two that pass their peak"
+                required: [confining_pressure]
+            required: [params, vary]
+      poisson:
+        description: "the contact stiffness ratio nu = ks/kn (thesis 6.2); with the calibration study, jcfpm.poisson_study (`snakemake -j2 poisson`): the specimen's Poisson's ratio and dilatancy onset against the particle nu; results/poisson/"
+        allOf:
+          - $ref: "#/definitions/study"
+          - properties:
+              vary:
+                properties:
+                  poisson:
+                    type: array
+                    minItems: 1
+                    items: {$ref: "params.schema.yaml#/properties/poisson"}
+                    description: "particle nu = ks/kn [-]"
+                required: [poisson]
+            required: [vary]
     additionalProperties: {$ref: "#/definitions/study"}
     minProperties: 1
 required: [studies]
