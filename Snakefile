@@ -3,7 +3,8 @@
 # automatic calibration (jcfpm.calibrate), `snakemake -j2 stability` for the speed/accuracy and stability study,
 # `snakemake -j2 premise` for UCS/UTS against gamma (jcfpm.premise), `snakemake -j2 sensitivity` for the Morris
 # screening of the micro parameters (jcfpm.sensitivity), `snakemake -j2 confinement` for sigma_1 against sigma_3
-# (jcfpm.confinement), `snakemake -j2 poisson` for the specimen's nu and dilatancy onset (jcfpm.poisson_study).
+# (jcfpm.confinement), `snakemake -j2 poisson` for the specimen's nu and dilatancy onset (jcfpm.poisson_study),
+# `snakemake -j2 splitting` for the Brazilian splitting strength against direct tension (jcfpm.splitting).
 import sys
 
 from snakemake.utils import min_version
@@ -34,6 +35,7 @@ include: "workflow/rules/calibrate.smk"
 include: "workflow/rules/premise.smk"
 include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/confinement.smk"
+include: "workflow/rules/splitting.smk"
 
 
 rule all:
@@ -42,4 +44,5 @@ rule all:
         premise_files(),
         confinement_files(),
         poisson_files(),
+        splitting_files(),
         sensitivity_in_all(),

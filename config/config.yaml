@@ -123,6 +123,11 @@ studies:
     params: {scene: confined, stop_fraction: 0.7, max_strain: 0.02}   # stop 30 % past the peak (a confined specimen keeps much of it); room for the later peaks
     vary: {confining_pressure: [0.0, 0.5e+6, 1.0e+6, 2.0e+6, 4.0e+6, 8.0e+6]}   # sigma_3 [Pa]; 0: the uniaxial test in the confined scene
     seeds: 3               # seeds per pressure (the calibration case's packings)
+  splitting:               # issue 15: Brazilian splitting strength against direct tension and the UCS (jcfpm.splitting, `snakemake -j2 splitting`)
+    description: splitting (Brazilian) and direct tensile strength of the calibration case
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case's packings (their UCS: the calibration study's runs)
+    vary: {scene: [tension, brazilian]}   # direct tension (0.05 /s) and the Brazilian test (0.3 /s, bearing strips b/D 1/6)
+    seeds: 3               # seeds (a seed's three tests share its packing); no quick-profile version: the Brazilian scene needs a cylinder
 stability:                 # `snakemake -j2 stability` (also in `all`): speed against accuracy and stability map (issue 6)
   enabled: true            # run the stability study
   packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case

@@ -317,3 +317,21 @@ def poisson_files():
         return []
     return (["results/tables/poisson.csv", "results/poisson/report.md", "results/poisson/summary.json"]
             + [f"results/figures/poisson_{n}.{ext}" for n in ("nu", "volumetric") for ext in ("png", "pdf")])
+
+
+# ----------------------------------------------------------------------------- splitting (splitting.smk)
+def splitting_index():
+    """The splitting study's runs (tension, brazilian) and the calibration case's (the UCS of the same packings)."""
+    return _study_index("splitting", "calibration")
+
+
+def splitting_run_files():
+    return sorted({r["path"] for r in splitting_index()})
+
+
+def splitting_files():
+    """The splitting outputs (none without a splitting study)."""
+    if not any(r["study"] == "splitting" for r in splitting_index()):
+        return []
+    return ["results/tables/splitting.csv", "results/splitting/report.md", "results/splitting/summary.json",
+            "results/figures/splitting.png", "results/figures/splitting.pdf"]

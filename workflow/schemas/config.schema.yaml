@@ -246,6 +246,21 @@ properties:
                     description: "confining pressures sigma_3 [Pa] (0: the uniaxial test); the fit needs two that pass their peak"
                 required: [confining_pressure]
             required: [params, vary]
+      splitting:
+        description: "the splitting test (issue 15, jcfpm.splitting, `snakemake -j2 splitting`): direct tension and the Brazilian scene on the same packings, read with the calibration study's UCS; results/splitting/ (the Brazilian scene needs a cylinder specimen)"
+        allOf:
+          - $ref: "#/definitions/study"
+          - properties:
+              vary:
+                properties:
+                  scene:
+                    type: array
+                    items: {enum: [tension, brazilian]}
+                    minItems: 2
+                    uniqueItems: true
+                    description: "the two tests: tension and brazilian"
+                required: [scene]
+            required: [vary]
       poisson:
         description: "the contact stiffness ratio nu = ks/kn (thesis 6.2); with the calibration study, jcfpm.poisson_study (`snakemake -j2 poisson`): the specimen's Poisson's ratio and dilatancy onset against the particle nu; results/poisson/"
         allOf:
