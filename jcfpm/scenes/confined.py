@@ -87,12 +87,7 @@ def surface_forces(pos, radius, p, shape, f_ext, attached=None):
         n = surface_forces(pos[keep], radius[keep], p, shape, sub)
         f_ext[keep] = sub
         return n
-    rm = float(radius.mean())
-    dbin = SURFACE_BIN * 2.0 * rm
-    zlo, zhi = float(np.min(pos[:, 2] - radius)), float(np.max(pos[:, 2] + radius))
-    h = zhi - zlo
-    nz = max(int(round(h / dbin)), 1)
-    iz = np.minimum(((pos[:, 2] - zlo) / h * nz).astype(np.int64), nz - 1)
+    rm, dbin, h, iz = _height_bins(pos, radius)
     if shape == "box":
         lo = np.min(pos - radius[:, None], axis=0)
         hi = np.max(pos + radius[:, None], axis=0)
@@ -112,7 +107,7 @@ def surface_forces(pos, radius, p, shape, f_ext, attached=None):
             ids = np.concatenate(both)
             f_ext[ids, c] -= f_ext[ids, c].mean()  # no net force (see the cylinder case)
         return loaded
-    ids, dx, dy, rho, reach = _cylinder_shell(pos, radius)
+    ids, dx, dy, rho, reach = _cylinder_shell(pos, radius, (rm, dbin, h, iz))
     area = 2.0 * math.pi * float(reach.mean()) * h
     share = p * area * radius[ids] ** 2 / np.sum(radius[ids] ** 2)
     f_ext[ids, 0] = -share * dx / rho
@@ -123,16 +118,23 @@ def surface_forces(pos, radius, p, shape, f_ext, attached=None):
     return len(ids)
 
 
-def _cylinder_shell(pos, radius):
-    """The lateral-surface spheres of a cylinder (module doc): their indices and, for them, the
-    offsets dx, dy [m] from the current axis, the distance rho from it and the outer reach
-    rho + r [m]."""
+def _height_bins(pos, radius):
+    """The surface bins along the axis (module doc): mean radius rm, bin width dbin [m], the
+    specimen's current height h [m] (extents with radii) and each sphere's bin index along z."""
     rm = float(radius.mean())
     dbin = SURFACE_BIN * 2.0 * rm
     zlo, zhi = float(np.min(pos[:, 2] - radius)), float(np.max(pos[:, 2] + radius))
     h = zhi - zlo
     nz = max(int(round(h / dbin)), 1)
     iz = np.minimum(((pos[:, 2] - zlo) / h * nz).astype(np.int64), nz - 1)
+    return rm, dbin, h, iz
+
+
+def _cylinder_shell(pos, radius, bins=None):
+    """The lateral-surface spheres of a cylinder (module doc): their indices and, for them, the
+    offsets dx, dy [m] from the current axis, the distance rho from it and the outer reach
+    rho + r [m].  ``bins``: :func:`_height_bins` of the same spheres, if already computed."""
+    rm, dbin, h, iz = _height_bins(pos, radius) if bins is None else bins
     cx = 0.5 * (np.min(pos[:, 0] - radius) + np.max(pos[:, 0] + radius))
     cy = 0.5 * (np.min(pos[:, 1] - radius) + np.max(pos[:, 1] + radius))
     dx, dy = pos[:, 0] - cx, pos[:, 1] - cy
