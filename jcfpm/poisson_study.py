@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from .io import FINISHED, atomic_path, read_run
+from .results import json_safe, plus_minus
 
 #: the studies this module reads (config ``studies``)
 STUDY = "poisson"
@@ -124,12 +125,6 @@ def mapping(df):
     return out
 
 
-def _pm(mean, std, digits):
-    if not math.isfinite(mean):
-        return "—"
-    return f"{mean:.{digits}f}" if not math.isfinite(std) else f"{mean:.{digits}f} ± {std:.{digits}f}"
-
-
 def report_text(table, mp, figures=()):
     lines = ["# Poisson's ratio and dilatancy onset against the particle stiffness ratio ν = ks/kn", "",
              "Uniaxial compression, Table 4.4 parameters except ν; the specimen's ν is the secant −Δε_lat/Δε_axial "
@@ -139,9 +134,9 @@ def report_text(table, mp, figures=()):
              "| particle ν = ks/kn | specimen ν | uniform-strain estimate (1−α)/(4+α) | specimen / estimate | "
              "dilatancy onset [fraction of peak] | UCS [MPa] | E [GPa] |", "|---|---|---|---|---|---|---|"]
     for r in table.itertuples():
-        lines.append(f"| {r.particle_nu:g} | {_pm(r.specimen_nu, r.specimen_nu_std, 3)} ({r.specimen_nu_full:.3f}) | "
+        lines.append(f"| {r.particle_nu:g} | {plus_minus(r.specimen_nu, r.specimen_nu_std, 3)} ({r.specimen_nu_full:.3f}) | "
                      f"{r.voigt_nu:.3f} | {r.specimen_over_voigt:.2f} | "
-                     f"{_pm(r.dilatancy_fraction, r.dilatancy_fraction_std, 2)} ({r.dilatancy_runs}/{r.runs}) | "
+                     f"{plus_minus(r.dilatancy_fraction, r.dilatancy_fraction_std, 2)} ({r.dilatancy_runs}/{r.runs}) | "
                      f"{r.ucs_mpa:.2f} | {r.young_modulus_gpa:.2f} |")
     lines.append("")
     if "slope" in mp:
@@ -156,10 +151,10 @@ def report_text(table, mp, figures=()):
     cal = mp.get("calibration")
     if cal:
         dil = ("no reversal before the peak" if cal["dilatancy_fraction"] is None
-               else f"{_pm(cal['dilatancy_fraction'], cal['dilatancy_fraction_std'], 2)} of the peak "
+               else f"{plus_minus(cal['dilatancy_fraction'], cal['dilatancy_fraction_std'], 2)} of the peak "
                     f"({cal['dilatancy_runs']}/{cal['runs']} runs reversed before it)")
         lines += [f"Calibration case (particle ν {cal['particle_nu']:g}, {cal['runs']} seeds, UCS {cal['ucs_mpa']:.2f} "
-                  f"MPa): specimen ν {_pm(cal['specimen_nu'], cal['specimen_nu_std'], 3)} (whole height "
+                  f"MPa): specimen ν {plus_minus(cal['specimen_nu'], cal['specimen_nu_std'], 3)} (whole height "
                   f"{cal['specimen_nu_full']:.3f}); dilatancy onset {dil}; concrete: "
                   f"{CONCRETE_DILATANCY[0]}-{CONCRETE_DILATANCY[1]}.", ""]
     if figures:
@@ -230,16 +225,6 @@ def plot(table, df, png_nu, png_volumetric, index):
     _save(fig, png_volumetric)
 
 
-def _clean(v):
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_clean(x) for x in v]
-    return v
-
-
 def poisson_report(index, table_csv, report_md, summary_json, png_nu, png_volumetric):
     """Everything the workflow's ``poisson_report`` rule writes (each file atomically)."""
     from pathlib import Path
@@ -256,7 +241,7 @@ def poisson_report(index, table_csv, report_md, summary_json, png_nu, png_volume
                    concrete=dict(nu=CONCRETE_NU, nu_range=list(CONCRETE_NU_RANGE),
                                  dilatancy_fraction=list(CONCRETE_DILATANCY)))
     with atomic_path(summary_json) as tmp:
-        Path(tmp).write_text(json.dumps(_clean(summary), indent=1))
+        Path(tmp).write_text(json.dumps(json_safe(summary), indent=1))
     plot(table, df, png_nu, png_volumetric, index)
     rel = [os.path.relpath(p, Path(report_md).parent) for p in (png_nu, png_volumetric)]
     with atomic_path(report_md) as tmp:

@@ -17,6 +17,7 @@ with :func:`load_run`.
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import h5py
@@ -190,3 +191,23 @@ def markdown(df, title=None, floatfmt=".4g"):
                 cells.append(str(v))
         out.append("| " + " | ".join(cells) + " |")
     return "\n".join(out) + "\n"
+
+
+def plus_minus(mean, std, digits):
+    """``mean ± std`` with ``digits`` decimals for a report; ``—`` when the mean is not finite, the
+    mean alone when the spread is not (one run)."""
+    if not math.isfinite(mean):
+        return "—"
+    return f"{mean:.{digits}f}" if not math.isfinite(std) else f"{mean:.{digits}f} ± {std:.{digits}f}"
+
+
+def json_safe(v):
+    """``v`` with every non-finite float (at any depth of dicts and lists) replaced by None, so that
+    ``json.dumps`` writes standard JSON (null, not NaN)."""
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, dict):
+        return {k: json_safe(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [json_safe(x) for x in v]
+    return v

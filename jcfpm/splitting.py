@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from .io import FINISHED, atomic_path, read_run
+from .results import json_safe, plus_minus
 from .thesis import CONCRETE_TENSION
 
 #: the studies this module reads (config ``studies``)
@@ -99,12 +100,6 @@ def answer(table):
     return out
 
 
-def _pm(mean, std, digits):
-    if not math.isfinite(mean):
-        return "—"
-    return f"{mean:.{digits}f}" if not math.isfinite(std) else f"{mean:.{digits}f} ± {std:.{digits}f}"
-
-
 def report_text(table, ans, bearing, figures=()):
     lines = ["# Splitting strength against direct tension and the UCS", "",
              "Brazilian test (ASTM C496: the cylinder on its side between rigid platens with bearing strips, "
@@ -115,9 +110,9 @@ def report_text(table, ans, bearing, figures=()):
     for r in table.itertuples():
         lines.append(f"| {r.seed} | {r.f_sp_mpa:.3f} | {r.uts_mpa:.3f} | {r.ucs_mpa:.2f} | {r.f_sp_over_uts:.3f} | "
                      f"{r.ucs_over_f_sp:.2f} | {r.ucs_over_uts:.2f} |")
-    lines.append(f"| mean | {_pm(ans['f_sp_mpa'], ans['f_sp_std_mpa'], 3)} | {_pm(ans['uts_mpa'], ans['uts_std_mpa'], 3)} | "
-                 f"{_pm(ans['ucs_mpa'], ans['ucs_std_mpa'], 2)} | {_pm(ans['f_sp_over_uts'], ans['f_sp_over_uts_std'], 3)} | "
-                 f"{_pm(ans['ucs_over_f_sp'], ans['ucs_over_f_sp_std'], 2)} | {ans['ucs_over_uts']:.2f} |")
+    lines.append(f"| mean | {plus_minus(ans['f_sp_mpa'], ans['f_sp_std_mpa'], 3)} | {plus_minus(ans['uts_mpa'], ans['uts_std_mpa'], 3)} | "
+                 f"{plus_minus(ans['ucs_mpa'], ans['ucs_std_mpa'], 2)} | {plus_minus(ans['f_sp_over_uts'], ans['f_sp_over_uts_std'], 3)} | "
+                 f"{plus_minus(ans['ucs_over_f_sp'], ans['ucs_over_f_sp_std'], 2)} | {ans['ucs_over_uts']:.2f} |")
     lo, hi = ans["accept_band"]
     lines += ["", "Means: ratios of the seed means ± sample std of the per-seed ratios.", "",
               f"- f_sp / UTS = {ans['f_sp_over_uts']:.3f}; Eurocode 2 (3.1.2(8), f_ct = 0.9 f_ct,sp): "
@@ -180,16 +175,6 @@ def plot(table, ans, index, png):
     _save(fig, png)
 
 
-def _clean(v):
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_clean(x) for x in v]
-    return v
-
-
 def splitting_report(index, table_csv, report_md, summary_json, png):
     """Everything the workflow's ``splitting_report`` rule writes (each file atomically)."""
     from pathlib import Path
@@ -204,7 +189,7 @@ def splitting_report(index, table_csv, report_md, summary_json, png):
     with atomic_path(table_csv) as tmp:
         table.to_csv(tmp, index=False, float_format="%.6g")
     with atomic_path(summary_json) as tmp:
-        Path(tmp).write_text(json.dumps(_clean(dict(ans, per_seed=table.to_dict("records"))), indent=1))
+        Path(tmp).write_text(json.dumps(json_safe(dict(ans, per_seed=table.to_dict("records"))), indent=1))
     plot(table, ans, index, png)
     rel = [os.path.relpath(png, Path(report_md).parent)]
     with atomic_path(report_md) as tmp:
