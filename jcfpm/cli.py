@@ -95,7 +95,7 @@ def describe_run(run):
         f"broken bonds         {bt + bs} ({100 * (bt + bs) / max(nb, 1):.1f} %): {bt} tensile, {bs} shear",
         f"steps                {int(at['steps'])} x dt {at['dt']:.4g} s",
         f"run time             {at['wall_time_s']:.1f} s ({at['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s, "
-        f"{int(at.get('threads', 1))} threads)",
+        f"{int(at.get('threads', 1))} thread{'s' if int(at.get('threads', 1)) != 1 else ''})",
         f"stress area          {at['stress_area'] * 1e6:.1f} mm^2 ({at.get('stress_area_method')})",
         f"gauge length         {at['gauge_length'] * 1e3:.3f} mm",
     ]
@@ -256,8 +256,8 @@ def build_parser():
 
     p = argparse.ArgumentParser(
         prog="jcfpm", formatter_class=_Help,
-        description="JCFPM discrete-element solver: packings, uniaxial compression and direct tension tests, "
-                    "calibration. 'jcfpm SUBCOMMAND --help' shows each subcommand's options and examples.",
+        description="JCFPM discrete-element solver: packings; uniaxial compression, direct tension, confined "
+                    "compression and Brazilian splitting tests; calibration. 'jcfpm SUBCOMMAND --help' shows each subcommand's options and examples.",
         epilog="exit codes: 0 done, 2 bad input (nothing written), 3 the run diverged or a calibration missed "
                "its targets.\ndocumentation: README.md and docs/ in the repository")
     p.add_argument("--version", action="version", version=f"jcfpm {__version__}")
