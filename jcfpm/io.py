@@ -279,7 +279,7 @@ def write_run(path, result, extra_attrs=None):
                 scale.make_scale("step")
             for k, v in hist.items():
                 d = scale if k == "step" else g.create_dataset(k, data=v)
-                d.attrs["units"] = HISTORY_UNITS.get(k, "1")
+                d.attrs["units"] = HISTORY_UNITS.get(k) or result.get("history_units", {}).get(k, "1")
                 if k in HISTORY_NAMES:
                     d.attrs["long_name"] = HISTORY_NAMES[k]
                 if scale is not None and k != "step" and v.shape == scale.shape:

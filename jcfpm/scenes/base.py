@@ -62,6 +62,8 @@ class LoadTest:
     PARAMS = {}  # the scene's own parameters (merged into jcfpm.params.PARAMS)
     DEFAULT_STRAIN_RATE = 0.5
     EXTRA_HISTORY = ()
+    #: units (CF) of the scene's own history columns; a column not named here is dimensionless ('1')
+    HISTORY_UNITS = {}
     #: the scene's own scalars and arrays that a checkpoint must hold
     SCENE_SCALARS = ()
     SCENE_ARRAYS = ()
@@ -262,7 +264,7 @@ class LoadTest:
         out_attrs.update(n_cracks=len(cracks["step"]), n_events=len(events["step"]))
         history = {k: np.asarray(v) for k, v in hist.items()}
         return dict(attrs=out_attrs, params=dict(self.params), history=history, final=final, cracks=cracks,
-                    events=events, events_attrs=events_attrs)
+                    events=events, events_attrs=events_attrs, history_units=dict(self.HISTORY_UNITS))
 
     # ------------------------------------------------------------------ checkpoints
     STATE_SCALARS = ("compat", "area", "area_note", "h0", "next_rec", "peak", "wall_s", "setup_s", "jit_s",

@@ -168,6 +168,8 @@ class BrazilianSplitting(LoadTest):
                                      "(ASTM C496: 25 mm on 150 mm; 0 = bare platens)", 0.0, False, 1.0, True)}
     EXTRA_HISTORY = ("load", "load_bottom", "load_top", "platen_contacts") + LW_KEYS + (
         "centre_tension", "centre_compression")
+    HISTORY_UNITS = {"load": "N", "load_bottom": "N", "load_top": "N", **{k: "Pa" for k in LW_KEYS},
+                     "centre_tension": "Pa", "centre_compression": "Pa"}
     SCENE_SCALARS = ("diameter", "length", "size_note", "v_half", "n_strip_bottom", "n_strip_top")
 
     def __init__(self, positions, radii, params, attrs=None):

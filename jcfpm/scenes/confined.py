@@ -222,6 +222,8 @@ class ConfinedCompression(PlatenTest):
                                           "lateral confining pressure of the confined scene (sigma_3)", 0.0, False,
                                           1e9, False)}
     EXTRA_HISTORY = PlatenTest.EXTRA_HISTORY + ("deviator", "confinement_applied", "lateral_stress_section")
+    HISTORY_UNITS = {**PlatenTest.HISTORY_UNITS, "deviator": "Pa", "confinement_applied": "Pa",
+                     "lateral_stress_section": "Pa"}
     SCENE_SCALARS = PlatenTest.SCENE_SCALARS + ("p", "phase_steps", "hydro_steps", "n_surface")
     SCENE_ARRAYS = PlatenTest.SCENE_ARRAYS + ("pos_prev", "lat_ref")
 

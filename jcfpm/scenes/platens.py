@@ -101,6 +101,7 @@ class PlatenTest(LoadTest):
     SCENE_SCALARS = ("v_half", "ref_bottom", "ref_top")
     SCENE_ARRAYS = ("bottom_in", "top_in", "bot_s", "top_s")
     EXTRA_HISTORY = LATERAL_KEYS + STRESS_KEYS
+    HISTORY_UNITS = {k: "Pa" for k in STRESS_KEYS}  # the strains are dimensionless
 
     def setup(self, positions, radii):
         sc = self.sc

@@ -101,3 +101,23 @@ def test_lateral_gauge_reads_a_uniform_radial_expansion():
     # secant Poisson ratio of a linear response
     ax = np.linspace(0, 1e-3, 50)
     assert poisson_ratio(ax, -0.2 * ax, 1e10 * ax) == pytest.approx(0.2, rel=1e-9)
+
+
+@pytest.mark.parametrize("name", list(SCENES))
+def test_run_file_gives_every_history_column_its_units(runs, name, tmp_path):
+    import h5py
+
+    from jcfpm.io import write_run
+
+    path = tmp_path / f"{name}.h5"
+    write_run(path, runs[name])
+    with h5py.File(path) as f:
+        units = {k: d.attrs["units"] for k, d in f["history"].items()}
+    for k, u in units.items():
+        if "stress" in k or k in ("deviator", "confinement_applied", "centre_tension", "centre_compression"):
+            assert u == "Pa", (k, u)
+        elif k.startswith("load"):
+            assert u == "N", (k, u)
+        elif "strain" in k or k in ("step", "broken_tensile", "broken_shear", "n_interactions", "platen_contacts"):
+            assert u == "1", (k, u)
+    assert units["time"] == "s" and units["work"] == "J"
