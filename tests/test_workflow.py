@@ -21,7 +21,8 @@ def test_snakemake_report_holds_the_tables_and_figures_with_captions(quick):
     assert r.returncode == 0, r.stderr[-4000:]
     html = (quick / "report.html").read_text()
     for s in ("Thesis figures", "Thesis tables", "results/figures/fig_5_20.png", "results/tables/table_5_1.csv",
-              "results/figures/cracks_calibration_map.png", "abnormal peak", "Table 5.1: the calibration case"):
+              "results/figures/cracks_calibration_map.png",
+              "results/figures/cracks_hexagonal_map.png", "abnormal peak", "Table 5.1: the calibration case"):
         assert s in html, s
     log = next((quick / "logs" / "simulate").rglob("*.log")).read_text()  # a run's log: timestamped lines
     assert "compiling the kernels" in log and " jcfpm: step " in log
@@ -44,8 +45,9 @@ def test_every_table_and_figure_exists_and_holds_numbers(quick):
     for f in (res / "figures").glob("fig_*.png"):
         assert f.stat().st_size > 5000 and f.with_suffix(".pdf").exists()
     assert list((res / "figures" / "slices").rglob("*.png"))
-    for name in ("map", "curve", "slice"):  # crack figures of the calibration case
-        assert (res / "figures" / f"cracks_calibration_{name}.png").stat().st_size > 5000
+    for case in ("calibration", "hexagonal"):  # crack figures of the calibration case and the hexagonal packing
+        for name in ("map", "curve", "slice", "events", "density_modes", "snapshot"):
+            assert (res / "figures" / f"cracks_{case}_{name}.png").stat().st_size > 5000, (case, name)
     report = (res / "report.md").read_text()
     assert "Table 5.1" in report and "MPa" in report
     # nothing half-written is left behind

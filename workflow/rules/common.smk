@@ -108,16 +108,29 @@ def slice_files():
 CRACK_FIGURES = ["map", "curve", "slice", "events", "gutenberg_richter", "density_modes", "orientation", "snapshot"]
 
 
-def crack_run(wildcards):
-    """The file that holds calibration/base/seed~1 (its own, or the study's that computes it)."""
+def crack_cases():
+    """The runs whose cracks the workflow draws, case -> run file: ``calibration`` (calibration/base,
+    seed 1; also the random member of the packing study's pair at its radius) and ``hexagonal`` (the
+    packing study's hexagonal run at the calibration case's radius, seed 1: the thesis' odd second
+    peak, Fig. 5.20), each where the config has it."""
+    calib = next((r for r in RUNS if (r["study"], r["variant"], r["seed"]) == ("calibration", "base", 1)), None)
+    if calib is None:
+        return {}
+    cases = {"calibration": calib["path"]}
     for r in RUNS:
-        if (r["study"], r["variant"], r["seed"]) == ("calibration", "base", 1):
-            return r["path"]
-    raise ValueError("crack figures: the config has no calibration study with a base variant and seed 1")
+        if (r["study"] == "packing" and r["seed"] == 1 and r["packing"]["method"] == "hexagonal"
+                and r["packing"]["radius"] == calib["packing"]["radius"]):
+            cases["hexagonal"] = r["path"]
+    return cases
 
 
-def crack_figure_files():
-    return [f"results/figures/cracks_calibration_{n}.{ext}" for n in CRACK_FIGURES for ext in ("png", "pdf")]
+def crack_run(wildcards):
+    """The run file of one crack case (its own, or the study's that computes it)."""
+    return crack_cases()[wildcards.crack]
+
+
+def crack_figure_files(case):
+    return [f"results/figures/cracks_{case}_{n}.{ext}" for n in CRACK_FIGURES for ext in ("png", "pdf")]
 
 
 def stability_runs():
@@ -217,7 +230,7 @@ def failure_case_files():
 
 
 def all_outputs():
-    cracks = crack_figure_files() if any(r["study"] == "calibration" for r in RUNS) else []
+    cracks = [f for case in crack_cases() for f in crack_figure_files(case)]
     return (["results/summary.h5", "results/report.md"] + table_files() + figure_files() + slice_files() + cracks
             + stability_files())
 

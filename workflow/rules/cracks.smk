@@ -1,15 +1,18 @@
-# Crack figures of the calibration case (jcfpm.cracks.crack_figures): crack map at the peak and at
-# the end, broken bonds on the stress-strain curve, mid-plane displacement slice. Helpers in common.smk.
+# Crack figures (jcfpm.cracks.crack_figures) of the calibration case and of the hexagonal packing at its
+# radius (crack_cases in common.smk): crack density, broken bonds on the stress-strain curve, mid-plane
+# displacement slice, AE events, Gutenberg-Richter, orientation, 3D snapshot.
 rule crack_figures:
+    wildcard_constraints:
+        crack="calibration|hexagonal",
     input:
         run=crack_run,
     output:
-        report_files(crack_figure_files(), "Cracks of the calibration case"),
+        report_files(crack_figure_files("{crack}"), "Cracks"),
     conda:
         "../envs/jcfpm.yaml"
     log:
-        "logs/crack_figures/calibration.log",
+        "logs/crack_figures/{crack}.log",
     params:
-        prefix="cracks_calibration",
+        prefix="cracks_{crack}",
     script:
         "../scripts/cracks.py"
