@@ -31,12 +31,15 @@ wildcard_constraints:
 
 def report_files(files, category):
     """``files`` flagged for ``snakemake --report``: each PNG and CSV with its caption
-    ``workflow/report/<name>.rst`` (study tables: ``study_table.rst``); PDFs and others as they are."""
+    ``workflow/report/<name>.rst`` (study tables: ``study_table.rst``; crack figures ``cracks_<figure>.rst``
+    for every case, which names its case through the rule's ``params.label``); PDFs and others as they are."""
     out = []
     for f in files:
         name = Path(f).stem
         if f.endswith((".png", ".csv")):
             caption = "study_table" if name.startswith("study_") else name
+            if name.startswith("cracks_"):
+                caption = f"cracks_{name.split('_', 2)[2]}"
             out.append(report(f, caption=f"../report/{caption}.rst", category=category))
         else:
             out.append(f)
@@ -127,6 +130,17 @@ def crack_cases():
 def crack_run(wildcards):
     """The run file of one crack case (its own, or the study's that computes it)."""
     return crack_cases()[wildcards.crack]
+
+
+CRACK_LABELS = {
+    "calibration": "calibration case",
+    "hexagonal": "hexagonal packing at the calibration case's radius (packing study; its random partner is the calibration case)",
+}
+
+
+def crack_label(wildcards):
+    """How the captions name a crack case."""
+    return CRACK_LABELS[wildcards.crack]
 
 
 def crack_figure_files(case):

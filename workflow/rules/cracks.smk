@@ -14,5 +14,6 @@ rule crack_figures:
         "logs/crack_figures/{crack}.log",
     params:
         prefix="cracks_{crack}",
+        label=crack_label,
     script:
         "../scripts/cracks.py"
