@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from .io import FINISHED, atomic_path, read_run
-from .results import json_safe, plus_minus
+from .results import json_safe, plus_minus, study_run_attrs
 
 #: the studies this module reads (config ``studies``)
 STUDY = "poisson"
@@ -55,13 +55,8 @@ def collect(index):
     """DataFrame of the runs: study, particle nu, seed, specimen nu (band, full height), dilatancy
     onset (stress [Pa], fraction), UCS [Pa], E [Pa], status.  ``index``: dicts with ``study``,
     ``path``, ``seed``, ``params``; a file listed by both studies appears once per study."""
-    rows, seen = [], set()
-    for r in index:
-        key = (r["study"], r["path"])
-        if key in seen:
-            continue
-        seen.add(key)
-        at = read_run(r["path"])["attrs"]
+    rows = []
+    for r, at in study_run_attrs(index):
         get = lambda k: float(at.get(k, math.nan))  # noqa: E731
         rows.append(dict(study=r["study"], particle_nu=float(r["params"].get("poisson", at.get("poisson"))),
                          seed=int(r["seed"]), specimen_nu=get("poisson_ratio"),

@@ -193,6 +193,17 @@ def markdown(df, title=None, floatfmt=".4g"):
     return "\n".join(out) + "\n"
 
 
+def study_run_attrs(index):
+    """``(entry, attrs)`` for each run of a study index (dicts with ``study`` and ``path``), reading
+    each run file's attributes once per study: a file that two studies share (a study's base run is
+    another's variant) appears once under each."""
+    seen = set()
+    for r in index:
+        if (r["study"], r["path"]) not in seen:
+            seen.add((r["study"], r["path"]))
+            yield r, read_run(r["path"])["attrs"]
+
+
 def plus_minus(mean, std, digits):
     """``mean ± std`` with ``digits`` decimals for a report; ``—`` when the mean is not finite, the
     mean alone when the spread is not (one run)."""

@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 
 from .io import FINISHED, atomic_path, read_run
-from .results import json_safe, plus_minus
+from .results import json_safe, plus_minus, study_run_attrs
 from .thesis import CONCRETE_TENSION
 
 #: the studies this module reads (config ``studies``)
@@ -44,13 +44,8 @@ def collect(index):
     """DataFrame of the runs: study, scene, seed, peak stress [Pa] (UCS, UTS or f_sp), strain at peak,
     bearing strip width b/D, status, wall time.  ``index``: dicts with ``study``, ``path``, ``seed``,
     ``params``; a file listed by two studies appears once per study."""
-    rows, seen = [], set()
-    for r in index:
-        key = (r["study"], r["path"])
-        if key in seen:
-            continue
-        seen.add(key)
-        at = read_run(r["path"])["attrs"]
+    rows = []
+    for r, at in study_run_attrs(index):
         rows.append(dict(study=r["study"], scene=str(at.get("scene", r["params"].get("scene", "uniaxial"))),
                          seed=int(r["seed"]), peak_stress=float(at.get("peak_stress", math.nan)),
                          strain_at_peak=float(at.get("strain_at_peak", math.nan)),
