@@ -60,22 +60,30 @@ def cmd_simulate(a):
     if on_sample is not None:
         print(f"ParaView: {on_sample.pvd('particles')} and {on_sample.pvd('cracks')} "
               f"({len(on_sample.frames['particles'])} frames)")
+    scene = _scene_class(at)
+    modulus = f"E {at['young_modulus'] / 1e9:.2f} GPa, " if scene.MODULUS_LABEL else ""
     print(f"{a.out}: {at['scene']} test, status {at['status']}, {peak_label(at)} {_fmt_mpa(at['peak_stress'])} "
-          f"at strain {at['strain_at_peak']:.5f}, "
-          f"E {at['young_modulus'] / 1e9:.2f} GPa, {at['steps']} steps in {at['wall_time_s']:.1f} s "
+          f"at {scene.STRAIN_LABEL} {at['strain_at_peak']:.5f}, "
+          f"{modulus}{at['steps']} steps in {at['wall_time_s']:.1f} s "
           f"({at['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s)")
     return 0 if at["status"] in FINISHED else 3
 
 
+def _scene_class(at):
+    """The registered scene class of a run (its labels); the base class for an unknown name."""
+    from .scenes import SCENES
+    from .scenes.base import LoadTest
+
+    return SCENES.get(str(at.get("scene", "uniaxial")), LoadTest)
+
+
 def peak_label(at):
-    """``UCS`` / ``UTS`` for a run that failed (status ``ok``: stopped after the post-peak drop);
-    ``no failure reached (STATUS): peak so far`` for one that stopped at max_strain / max_steps
-    first, whose peak is not a strength."""
-    name = str(at.get("scene", "uniaxial"))
-    label = {"uniaxial": "UCS", "tension": "UTS"}.get(name, "peak stress")
+    """The scene's name for its peak (``UCS``, ``UTS``, ...) for a run that failed (status ``ok``:
+    stopped after the post-peak drop); ``no failure reached (STATUS): peak so far`` for one that
+    stopped at max_strain / max_steps first, whose peak is not a strength."""
     if at.get("status") != "ok":
         return f"no failure reached ({at.get('status')}): peak so far"
-    return label
+    return _scene_class(at).PEAK_LABEL
 
 
 # ----------------------------------------------------------------------------- inspect
@@ -84,12 +92,14 @@ def describe_run(run):
     peak = at.get("peak_stress", at.get("ucs"))
     bt, bs = int(at.get("broken_tensile", 0)), int(at.get("broken_shear", 0))
     nb = int(at.get("n_bonds_initial", 0))
+    scene = _scene_class(at)
     lines = [
         f"status               {at.get('status')}",
         f"scene                {at.get('scene', 'uniaxial')}",
         f"{peak_label(at) + ' ':<21s}{_fmt_mpa(peak)}",
-        f"strain at peak       {at['strain_at_peak']:.5f}",
-        f"Young's modulus      {at['young_modulus'] / 1e9:.3f} GPa (secant 10-50 % of peak)",
+        f"{scene.STRAIN_LABEL + ' at peak ':<21s}{at['strain_at_peak']:.5f}",
+    ] + ([f"{scene.MODULUS_LABEL + ' ':<21s}{at['young_modulus'] / 1e9:.3f} GPa (secant 10-50 % of peak)"]
+         if scene.MODULUS_LABEL else []) + [
         f"spheres              {int(at['n_particles'])}",
         f"bonds                {nb} (coordination {at['coordination']:.2f}, gamma {at.get('gamma')})",
         f"broken bonds         {bt + bs} ({100 * (bt + bs) / max(nb, 1):.1f} %): {bt} tensile, {bs} shear",

@@ -75,3 +75,17 @@ def test_yade_text_roundtrip_and_line_numbered_errors(tmp_path):
 def test_console_script_help():
     r = subprocess.run([sys.executable, "-m", "jcfpm.cli", "simulate", "--help"], capture_output=True, text=True)
     assert r.returncode == 0 and "tensile_strength [Pa]" in r.stdout
+
+
+@pytest.mark.parametrize("scene, label, modulus", [("uniaxial", "UCS", True), ("tension", "UTS", True),
+                                                   ("confined", "sigma1 at peak", True),
+                                                   ("brazilian", "f_sp (splitting)", False)])
+def test_inspect_names_each_scene_s_result_in_its_own_terms(scene, label, modulus):
+    at = dict(status="ok", scene=scene, peak_stress=2.5e6, strain_at_peak=0.002, young_modulus=1.2e10,
+              n_particles=100, n_bonds_initial=500, coordination=10.0, gamma=1.45, broken_tensile=10,
+              broken_shear=1, steps=1000, dt=1e-7, wall_time_s=1.0, particle_steps_per_s=1e5, threads=1,
+              stress_area=1e-3, stress_area_method="nominal", gauge_length=0.05)
+    text = cli.describe_run({"attrs": at, "history": {}})
+    assert text.splitlines()[2].startswith(label + " ") and "2.500 MPa" in text.splitlines()[2]
+    assert ("Young's modulus" in text) == modulus
+    assert ("closure/D at peak" in text) == (scene == "brazilian")

@@ -59,6 +59,10 @@ class LoadTest:
 
     NAME = ""
     PEAK_NAME = "peak_stress"
+    #: how summaries name the peak, the strain and the secant slope (None: the slope is not reported)
+    PEAK_LABEL = "peak stress"
+    STRAIN_LABEL = "strain"
+    MODULUS_LABEL = "Young's modulus"
     PARAMS = {}  # the scene's own parameters (merged into jcfpm.params.PARAMS)
     DEFAULT_STRAIN_RATE = 0.5
     EXTRA_HISTORY = ()

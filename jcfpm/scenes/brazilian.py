@@ -158,6 +158,9 @@ class CentralBox:
 class BrazilianSplitting(LoadTest):
     NAME = "brazilian"
     PEAK_NAME = "splitting_strength"
+    PEAK_LABEL = "f_sp (splitting)"
+    STRAIN_LABEL = "closure/D"     # platen travel over the diameter, not a material strain
+    MODULUS_LABEL = None           # the slope of f_sp against closure/D is not a modulus
     DEFAULT_STRAIN_RATE = 0.3
     PARAMS = {"platen_friction_deg": Param(34.25, float, "deg",
                                            "friction angle of the brazilian scene's sphere-platen contacts "

@@ -216,6 +216,7 @@ def _outer_shell(key, reach, depth):
 class ConfinedCompression(PlatenTest):
     NAME = "confined"
     PEAK_NAME = "sigma1_peak"
+    PEAK_LABEL = "sigma1 at peak"
     SENSE = 1.0
     DEFAULT_STRAIN_RATE = 0.5
     PARAMS = {"confining_pressure": Param(0.0, float, "Pa",

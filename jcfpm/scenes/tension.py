@@ -16,5 +16,6 @@ from .platens import PlatenTest
 class DirectTension(PlatenTest):
     NAME = "tension"
     PEAK_NAME = "uts"
+    PEAK_LABEL = "UTS"
     SENSE = -1.0
     DEFAULT_STRAIN_RATE = 0.05

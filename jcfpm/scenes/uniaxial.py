@@ -11,5 +11,6 @@ from .platens import PlatenTest
 class UniaxialCompression(PlatenTest):
     NAME = "uniaxial"
     PEAK_NAME = "ucs"
+    PEAK_LABEL = "UCS"
     SENSE = 1.0
     DEFAULT_STRAIN_RATE = 0.5
