@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from .io import atomic_path, read_run
+from .results import json_safe, plus_minus
 
 #: Richart, Brandtzaeg & Brown (1928), Univ. Illinois Eng. Exp. Station Bulletin 185: the
 #: strength of concrete under lateral fluid pressure, sigma_1 = f_c + 4.1 sigma_3
@@ -168,10 +169,6 @@ def curves(index):
     return dict(sorted(out.items()))
 
 
-def _pm(mean, std, digits):
-    return f"{mean:.{digits}f}" if not math.isfinite(std) else f"{mean:.{digits}f} ± {std:.{digits}f}"
-
-
 def _num(v, digits):
     return "—" if not math.isfinite(v) else f"{v:.{digits}f}"
 
@@ -191,8 +188,8 @@ def report_text(table, fit, df, figures=()):
         dil = f"{_num(r.dilatancy_fraction, 2)} ({r.dilatancy_runs}/{r.runs})"
         lat = ("—" if not math.isfinite(r.lateral_interior_ratio)
                else f"{r.lateral_interior_ratio:.3f} / {r.lateral_section_ratio:.3f}")
-        lines.append(f"| {r.sigma3_mpa:g} | {_pm(r.sigma1_mpa, r.sigma1_std_mpa, 2)} ({runs}) | {r.deviator_mpa:.2f} | "
-                     f"{r.strain_at_peak:.5f} | {_pm(r.poisson_ratio, r.poisson_ratio_std, 3)} | {dil} | "
+        lines.append(f"| {r.sigma3_mpa:g} | {plus_minus(r.sigma1_mpa, r.sigma1_std_mpa, 2)} ({runs}) | {r.deviator_mpa:.2f} | "
+                     f"{r.strain_at_peak:.5f} | {plus_minus(r.poisson_ratio, r.poisson_ratio_std, 3)} | {dil} | "
                      f"{_num(r.slope_from_previous, 2)} | {lat} |")
     lines += ["", "## Mohr-Coulomb fit", "",
               f"Least squares over {fit['runs']} runs at {fit['pressures']} pressures (σ3 up to "
@@ -318,10 +315,6 @@ def plot_curves(groups, png):
     _save(fig, png)
 
 
-def _jsonable(d):
-    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
-
-
 def confinement_report(index, table_csv, table_md, report_md, summary_json, png_envelope, png_curves):
     """Everything the workflow's ``confinement_report`` rule writes (each file atomically)."""
     from pathlib import Path
@@ -335,7 +328,7 @@ def confinement_report(index, table_csv, table_md, report_md, summary_json, png_
         table.to_csv(tmp, index=False, float_format="%.6g")
     with atomic_path(table_md) as tmp:
         Path(tmp).write_text(markdown(table, "Confined compression: per confining pressure", ".4g") + "\n")
-    summary = dict(fit=_jsonable(fit), pressures=[_jsonable(r) for r in table.to_dict("records")],
+    summary = dict(fit=json_safe(fit), pressures=[json_safe(r) for r in table.to_dict("records")],
                    runs=int(len(df)), wall_time_s=float(df.wall_time_s.sum()),
                    statuses=df.status.value_counts().to_dict())
     with atomic_path(summary_json) as tmp:

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from .io import FINISHED, atomic_path, read_run
+from .results import plus_minus
 from .thesis import CONCRETE_TENSION, DIRECT_TENSION_FRACTION, EXPERIMENT
 
 
@@ -103,10 +104,6 @@ def _fmt_gamma(g, table):
     return f"reached at γ ≈ {g:.2f}"
 
 
-def _pm(mean, std, digits):
-    return f"{mean:.{digits}f}" if not math.isfinite(std) else f"{mean:.{digits}f} ± {std:.{digits}f}"
-
-
 def report_text(table, ans, figures=()):
     """Markdown: the table and the answer, with the references named for what they are."""
     lines = ["# The premise: UCS/UTS against the interaction range γ", "",
@@ -116,8 +113,8 @@ def report_text(table, ans, figures=()):
              "| γ | coordination | UCS [MPa] | UTS [MPa] | UCS/UTS | strain at peak, compression / tension |",
              "|---|---|---|---|---|---|"]
     for r in table.itertuples():
-        lines.append(f"| {r.gamma:g} | {r.coordination:.2f} | {_pm(r.ucs_mpa, r.ucs_std_mpa, 2)} ({r.ucs_seeds}) | "
-                     f"{_pm(r.uts_mpa, r.uts_std_mpa, 3)} ({r.uts_seeds}) | {_pm(r.ratio, r.ratio_std, 2)} | "
+        lines.append(f"| {r.gamma:g} | {r.coordination:.2f} | {plus_minus(r.ucs_mpa, r.ucs_std_mpa, 2)} ({r.ucs_seeds}) | "
+                     f"{plus_minus(r.uts_mpa, r.uts_std_mpa, 3)} ({r.uts_seeds}) | {plus_minus(r.ratio, r.ratio_std, 2)} | "
                      f"{r.strain_at_peak_c:.5f} / {r.strain_at_peak_t:.6f} |")
     lines += ["", "Concrete references at the experiment's UCS (13.72 MPa), and where the model's ratio reaches "
                   "them:", ""]
