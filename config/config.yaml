@@ -47,7 +47,7 @@ calibrate:                 # `snakemake -j2 calibrate` (not part of `all`): thes
     radius: 1.0e-3         # radius of the finer model [m]
     seeds: 2               # its packings (each run costs 2.5x a 1.25 mm run)
 sensitivity:               # `snakemake -j2 sensitivity`: Morris screening (SALib) of six micro parameters, jcfpm.sensitivity, docs/sensitivity.md
-  in_all: false            # not part of `snakemake -j2`: 140 runs of the 1.25 mm cylinder, about 2.5 h on 2 cores (docs/sensitivity.md)
+  in_all: false            # not part of `snakemake -j2`: 140 runs of the 1.25 mm cylinder, 12 117 s of runs (about 1 h 40 min on 2 cores; docs/sensitivity.md)
   packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case's packing
   seeds: 1                 # packings per design point (outputs are their mean; the same packing at every point)
   trajectories: 10         # Morris trajectories r: r (k + 1) = 70 design points for k = 6 parameters
