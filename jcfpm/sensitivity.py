@@ -26,7 +26,13 @@ output                    scene      run-file attribute
 ``strain_at_peak`` [-]    uniaxial   ``strain_at_peak`` (status ``ok``)
 ``poisson_ratio`` [-]     uniaxial   ``poisson_ratio`` (mid-height gauge, 10-50 % of the peak)
 ``uts`` [Pa]              tension    ``peak_stress`` (status ``ok``)
+``sigma1_confined`` [Pa]  confined   ``peak_stress`` at ``confining_pressure`` p (status ``ok``)
+``k`` [-]                 both       Mohr-Coulomb slope ``(sigma1_confined - ucs) / p`` (seed means)
 ========================  =========  =====================================================
+
+The confined scene is optional (``scenes: [uniaxial, tension, confined]``, one more run per point
+and seed at ``confining_pressure``, default 4 MPa); ``k`` is then the secant slope of sigma_1
+against sigma_3 between 0 and p, the quantity the confinement study fits (jcfpm.confinement).
 
 A trajectory with a missing output (a run without failure, a diverged one) is left out of
 that output's indices; ``trajectories`` in ``indices.csv`` says how many were used.
@@ -51,10 +57,12 @@ from .study import PACKING_KEYS, fmt, run_identity
 
 STUDY = "sensitivity"
 SECTION_KEYS = ("enabled", "in_all", "packing", "seeds", "trajectories", "levels", "design_seed", "scenes",
-                "params", "ranges", "num_resamples")
+                "params", "ranges", "num_resamples", "confining_pressure")
 #: the parameters a design may move (the micro parameters of Table 4.4 and gamma)
 PARAMETERS = ("young", "poisson", "tensile_strength", "cohesion", "friction_deg", "gamma")
-SCENES = ("uniaxial", "tension")
+SCENES = ("uniaxial", "tension", "confined")
+DEFAULT_SCENES = ["uniaxial", "tension"]
+DEFAULT_CONFINING_PRESSURE = 4.0e6  # [Pa] the confined scene's pressure at every design point
 #: output -> (scene, run-file attribute, needs a failure (status ok), unit, label, scale to the label's unit)
 OUTPUTS = {
     "ucs": ("uniaxial", "peak_stress", True, "Pa", "UCS [MPa]", 1e-6),
@@ -62,6 +70,8 @@ OUTPUTS = {
     "strain_at_peak": ("uniaxial", "strain_at_peak", True, "-", "strain at peak [-]", 1.0),
     "poisson_ratio": ("uniaxial", "poisson_ratio", False, "-", "Poisson's ratio [-]", 1.0),
     "uts": ("tension", "peak_stress", True, "Pa", "UTS [MPa]", 1e-6),
+    "sigma1_confined": ("confined", "peak_stress", True, "Pa", "σ1 under confinement [MPa]", 1e-6),
+    "k": ("confined", None, True, "-", "Mohr-Coulomb slope k [-]", 1.0),  # derived: (sigma1_confined - ucs) / p
 }
 SYMBOLS = {"young": "E", "poisson": "ν", "tensile_strength": "t", "cohesion": "c", "friction_deg": "φ",
            "gamma": "γ"}
@@ -90,9 +100,12 @@ def section(config):
                 validate_params({k: float(v)})
             except InputError as e:
                 raise InputError(f"sensitivity.ranges.{k}: {e}") from None
-    for sc in s.get("scenes", list(SCENES)):
+    for sc in s.get("scenes", DEFAULT_SCENES):
         if sc not in SCENES:
             raise InputError(f"sensitivity.scenes: {sc!r} is not a scene here; allowed: {', '.join(SCENES)}")
+    p = s.get("confining_pressure", DEFAULT_CONFINING_PRESSURE)
+    if not isinstance(p, (int, float)) or not 0 < float(p) <= 100e6:
+        raise InputError(f"sensitivity.confining_pressure = {p!r}: must be in (0, 100 MPa] [Pa]")
     for k in s.get("packing") or {}:
         if k not in PACKING_KEYS:
             raise InputError(f"sensitivity.packing.{k}: unknown key; allowed: {', '.join(PACKING_KEYS)}")
@@ -149,9 +162,11 @@ def expand_sensitivity(config, runs=()):
     out = []
     for i, x in enumerate(design(s)):
         values = {k: float(v) for k, v in zip(names, x)}
-        for scene in s.get("scenes", list(SCENES)):
+        for scene in s.get("scenes", DEFAULT_SCENES):
+            extra = {"confining_pressure": float(s.get("confining_pressure", DEFAULT_CONFINING_PRESSURE))} \
+                if scene == "confined" else {}
             try:
-                params = validate_params({**base, **values, "scene": scene})
+                params = validate_params({**base, **values, "scene": scene, **extra})
             except InputError as e:
                 raise InputError(f"sensitivity (point {i}, {scene}): {e}") from None
             params.pop("threads")
@@ -180,7 +195,7 @@ def settings(config):
     return dict(problem=problem(s), levels=int(s.get("levels", 4)), trajectories=int(s.get("trajectories", 10)),
                 num_resamples=int(s.get("num_resamples", 1000)), seeds=int(s.get("seeds", 1)),
                 design_seed=int(s.get("design_seed", 1)), packing=_packing(s),
-                scenes=list(s.get("scenes", list(SCENES))))
+                scenes=list(s.get("scenes", DEFAULT_SCENES)))
 
 
 def output_files(config):
@@ -221,8 +236,10 @@ def collect(index):
             seen.add(r["path"])
             row["runs_computed"] += 1
             row["wall_time_s"] += float(a.get("wall_time_s", float("nan")))
+        if r["scene"] == "confined":
+            row["_p"] = float(a.get("confining_pressure", float("nan")))
         for out, (scene, key, needs_failure, *_rest) in OUTPUTS.items():
-            if r["scene"] != scene:
+            if r["scene"] != scene or key is None:
                 continue
             v = a.get(key, float("nan"))
             status = str(a.get("status", ""))
@@ -233,9 +250,12 @@ def collect(index):
     for p in sorted(rows):
         row = rows[p]
         vals = row.pop("_vals")
+        p_conf = row.pop("_p", float("nan"))
         for out in OUTPUTS:
             if out in vals:
                 row[out] = float(np.mean(vals[out]))  # NaN if any seed is NaN
+        if "sigma1_confined" in row and "ucs" in row and p_conf > 0:
+            row["k"] = (row["sigma1_confined"] - row["ucs"]) / p_conf
         table.append(row)
     return pd.DataFrame(table)
 

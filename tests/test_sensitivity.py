@@ -36,7 +36,8 @@ def test_design_runs_and_reuse():
     ({"ranges": {"young": [1e10, 2e10], "density": [1, 2]}}, "sensitivity.ranges.density: not a design parameter"),
     ({"ranges": {"young": [2e10, 1e10], "gamma": [1.3, 1.5]}}, "lower < upper"),
     ({"ranges": {"gamma": [0.5, 1.5], "young": [1e10, 2e10]}}, "sensitivity.ranges.gamma"),
-    ({"scenes": ["confined"]}, "not a scene here"),
+    ({"scenes": ["brazilian"]}, "not a scene here"),
+    ({"scenes": ["uniaxial", "confined"], "confining_pressure": -1.0}, "sensitivity.confining_pressure"),
     ({"colour": 1}, "sensitivity.colour: unknown key"),
 ])
 def test_bad_section_names_the_key(change, message):
@@ -63,3 +64,28 @@ def test_indices_of_a_known_function():
     assert g.loc["c", "mu_star"] == pytest.approx(0.0, abs=1e-9)
     assert g.loc["b", "sigma"] > 0
     assert sa.leaders(ind)["ucs"][0] in ("a", "b")
+
+
+def test_confined_scene_gives_sigma1_and_the_mohr_coulomb_slope(tmp_path):
+    """scenes with confined: one more run per point at confining_pressure; k = (sigma1 - UCS) / p."""
+    import h5py
+
+    cfg = dict(QUICK, sensitivity={**QUICK["sensitivity"], "scenes": ["uniaxial", "confined"],
+                                   "confining_pressure": 2.0e6})
+    runs = sa.expand_sensitivity(cfg)
+    conf = [r for r in runs if r["scene"] == "confined"]
+    assert conf and all(r["params"]["confining_pressure"] == 2.0e6 for r in conf)
+    assert all("confining_pressure" not in r["params"] or r["params"]["confining_pressure"] == 0.0
+               for r in runs if r["scene"] == "uniaxial")
+    index = []
+    for point, (ucs, s1) in enumerate([(10e6, 22e6), (12e6, 20e6)]):
+        for scene, peak in (("uniaxial", ucs), ("confined", s1)):
+            path = tmp_path / f"{point}_{scene}.h5"
+            with h5py.File(path, "w") as f:
+                f.attrs.update(status="ok", peak_stress=peak, young_modulus=1e10, strain_at_peak=0.002,
+                               poisson_ratio=0.2, wall_time_s=1.0,
+                               confining_pressure=2.0e6 if scene == "confined" else 0.0)
+            index.append(dict(point=point, scene=scene, seed=1, values={"young": 1e10}, path=str(path)))
+    df = sa.collect(index).set_index("point")
+    assert df.loc[0, "sigma1_confined"] == 22e6 and df.loc[0, "k"] == pytest.approx(6.0)
+    assert df.loc[1, "k"] == pytest.approx(4.0)

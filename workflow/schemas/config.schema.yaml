@@ -148,7 +148,8 @@ properties:
       trajectories: {type: integer, minimum: 2, maximum: 200, default: 10, description: "Morris trajectories r: r (k + 1) design points"}
       levels: {type: integer, minimum: 2, maximum: 20, default: 4, description: "grid levels per parameter (SALib num_levels)"}
       design_seed: {type: integer, minimum: 0, maximum: 1000000, default: 1, description: "seed of the design and of the bootstrap"}
-      scenes: {type: array, items: {type: string, enum: [uniaxial, tension]}, minItems: 1, uniqueItems: true, default: [uniaxial, tension], description: "tests run at every design point"}
+      scenes: {type: array, items: {type: string, enum: [uniaxial, tension, confined]}, minItems: 1, uniqueItems: true, default: [uniaxial, tension], description: "tests run at every design point (confined: adds sigma1_confined and the Mohr-Coulomb slope k)"}
+      confining_pressure: {type: number, exclusiveMinimum: 0, maximum: 1.0e+8, default: 4.0e+6, description: "confined scene's pressure at every design point [Pa]"}
       num_resamples: {type: integer, minimum: 10, maximum: 100000, default: 1000, description: "bootstrap resamples of mu_star_conf (95 %)"}
       params: {type: object, default: {}, description: "parameter overrides for the design's runs (names as in params)"}
       ranges:
