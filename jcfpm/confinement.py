@@ -55,26 +55,35 @@ def axial_phase(history, attrs):
     return np.asarray(history["step"]) > int(start)
 
 
-def collect(index):
-    """DataFrame of the study's runs: one row per run file (sigma3, seed, sigma1 at the peak [Pa],
-    deviator, strain at peak, Poisson's ratio, dilatancy onset, interior and section lateral
-    stress in the second half of the axial phase, status).  Poisson's ratio and the dilatancy
-    onset are measured here from the axial phase of the history (:func:`axial_phase`, the
-    definitions of :mod:`jcfpm.scenes.measure`, on the deviator), so they do not depend on the
-    version of the scene that wrote the file.  ``index``: dicts with ``path``, ``seed`` and
-    ``params``."""
-    from .scenes.measure import dilatancy_onset, poisson_ratio
-
-    rows, seen = [], set()
+def axial_runs(index):
+    """The runs of a study index, each read once (a file listed twice is read once): a list of
+    ``(entry, attrs, history, ax, deviator)``, ``ax`` the axial-phase mask (:func:`axial_phase`) and
+    ``deviator`` [Pa] on it (the stress, for a file without a deviator).  ``index``: dicts with
+    ``path``, ``seed`` and ``params``."""
+    out, seen = [], set()
     for r in index:
         if r["path"] in seen:
             continue
         seen.add(r["path"])
         run = read_run(r["path"])
         at, h = run["attrs"], run["history"]
-        get = lambda k: float(at.get(k, math.nan))  # noqa: E731
         ax = axial_phase(h, at)
-        dev = np.asarray(h["deviator"] if "deviator" in h else h["stress"])[ax]
+        out.append((r, at, h, ax, np.asarray(h["deviator"] if "deviator" in h else h["stress"])[ax]))
+    return out
+
+
+def collect(runs):
+    """DataFrame of the study's runs: one row per run file (sigma3, seed, sigma1 at the peak [Pa],
+    deviator, strain at peak, Poisson's ratio, dilatancy onset, interior and section lateral
+    stress in the second half of the axial phase, status).  Poisson's ratio and the dilatancy
+    onset are measured here from the axial phase of the history (:func:`axial_phase`, the
+    definitions of :mod:`jcfpm.scenes.measure`, on the deviator), so they do not depend on the
+    version of the scene that wrote the file.  ``runs``: :func:`axial_runs`."""
+    from .scenes.measure import dilatancy_onset, poisson_ratio
+
+    rows = []
+    for r, at, h, ax, dev in runs:
+        get = lambda k: float(at.get(k, math.nan))  # noqa: E731
         eps = np.asarray(h["strain"])[ax]
         nu = poisson_ratio(eps, np.asarray(h["lateral_strain"])[ax], dev)
         dil = dilatancy_onset(np.asarray(h["volumetric_strain"])[ax], dev)[1]
@@ -150,19 +159,13 @@ def mohr_coulomb(df):
                 richart_k=RICHART_K, richart_phi_deg=friction_angle(RICHART_K), k_over_richart=k / RICHART_K)
 
 
-def curves(index):
+def curves(runs):
     """Axial-phase curves per pressure: ``{sigma3 [Pa]: [dict(seed, axial, deviator [Pa], lateral,
-    volumetric), ...]}`` (strains from the start of the axial phase, compression positive)."""
-    out, seen = {}, set()
-    for r in index:
-        if r["path"] in seen:
-            continue
-        seen.add(r["path"])
-        run = read_run(r["path"])
-        h, at = run["history"], run["attrs"]
-        ax = axial_phase(h, at)
+    volumetric), ...]}`` (strains from the start of the axial phase, compression positive).
+    ``runs``: :func:`axial_runs`."""
+    out = {}
+    for r, _at, h, ax, dev in runs:
         s3 = float(r["params"].get("confining_pressure", 0.0))
-        dev = np.asarray(h["deviator"] if "deviator" in h else h["stress"])[ax]
         out.setdefault(s3, []).append(dict(seed=int(r["seed"]), axial=np.asarray(h["strain"])[ax], deviator=dev,
                                            lateral=np.asarray(h["lateral_strain"])[ax],
                                            volumetric=np.asarray(h["volumetric_strain"])[ax]))
@@ -321,7 +324,8 @@ def confinement_report(index, table_csv, table_md, report_md, summary_json, png_
 
     from .results import markdown
 
-    df = collect(index)
+    runs = axial_runs(index)  # every run file read once for the table and the curves
+    df = collect(runs)
     table = pressure_table(df)
     fit = mohr_coulomb(df)
     with atomic_path(table_csv) as tmp:
@@ -334,7 +338,7 @@ def confinement_report(index, table_csv, table_md, report_md, summary_json, png_
     with atomic_path(summary_json) as tmp:
         Path(tmp).write_text(json.dumps(summary, indent=1))
     plot_envelope(df, table, fit, png_envelope)
-    plot_curves(curves(index), png_curves)
+    plot_curves(curves(runs), png_curves)
     rel = [os.path.relpath(p, Path(report_md).parent) for p in (png_envelope, png_curves)]
     with atomic_path(report_md) as tmp:
         Path(tmp).write_text(report_text(table, fit, df, rel))
