@@ -14,6 +14,7 @@ import hashlib
 import os
 from pathlib import Path
 
+import llvmlite.binding as _llvm
 import numba
 
 # Numba invalidates a cached function only when its own file changes, not when a kernel it
@@ -33,6 +34,15 @@ if "NUMBA_CACHE_DIR" not in os.environ:
 
 if "NUMBA_THREADING_LAYER" not in os.environ and "NUMBA_THREADING_LAYER_PRIORITY" not in os.environ:
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]
+
+# The law's chunked kernel (jcfpm.laws.jcfpm.interaction_forces) vectorises only if LLVM may check
+# at run time that its ~35 buffer rows and arrays do not overlap: numba marks no array argument
+# noalias, and LLVM's default allows 8 such checks per loop ("loop not vectorized: too many memory
+# checks needed").  The checks run once per loop entry (a chunk of 64 interactions).  These are
+# process-wide LLVM options: other numba code compiled in the same process may vectorise more.
+for _opt in ("--runtime-memory-check-threshold=1000", "--vectorize-memory-check-threshold=1000",
+             "--memory-check-merge-threshold=1000"):
+    _llvm.set_option("jcfpm", _opt)
 
 JIT_FLAGS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
 PAR_FLAGS = dict(JIT_FLAGS, parallel=True)

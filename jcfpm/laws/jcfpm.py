@@ -146,6 +146,165 @@ def _record_crack(k, pos, a, ra, pen, nx, ny, nz, energy, crack_point, crack_nor
     crack_energy[k] = energy
 
 
+@njit(**JIT_FLAGS)
+def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt, mat, step, n_bonds,
+             broken_mode, broken_step, crack_point, crack_normal, crack_energy, force, pen_out):
+    """The law on interaction ``k``, every branch of it (arguments as :func:`interaction_forces`).
+
+    The reference form of the law: :func:`interaction_forces` evaluates the common case of
+    every interaction in vectorised chunks and hands each one that needs a branch (erased,
+    breaking, softening, at the Mohr-Coulomb cap) to this function, untouched."""
+    young, poisson, t_strength, cohesion, tan_b, tan_c, zeta, keep_phi_b = mat
+    sheared = SHEARED if keep_phi_b != 0.0 else FRICTIONAL
+    st = state[k]
+    if st == DEAD:
+        return
+    a = ia[k]
+    b = ib[k]
+    ra = radius[a]
+    rb = radius[b]
+    dx = pos[b, 0] - pos[a, 0]
+    dy = pos[b, 1] - pos[a, 1]
+    dz = pos[b, 2] - pos[a, 2]
+    dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+    inv = 1.0 / dist  # one division on the critical path instead of four
+    nx = dx * inv
+    ny = dy * inv
+    nz = dz * inv
+    pen = ra + rb - dist
+    d = pen - init_d[k]
+    knk, ksk = pair_stiffness(ra, rb, young, poisson)
+    bonded = st == BONDED
+    rmin = min(ra, rb)
+    area = np.pi * rmin * rmin
+    fn_max = t_strength * area if bonded else 0.0
+    fs_max = cohesion * area if bonded else 0.0
+    tan_phi = tan_b if (bonded | (st == SHEARED)) else tan_c
+    d_rupture = zeta * fn_max / knk
+    # erased this step (rare, so one predictable branch): an open frictional contact, or a bond
+    # opened past its rupture opening (eq. 3.10)
+    if (d < 0.0) & ((st != BONDED) | ((fn_max > 0.0) & (-d > d_rupture))):
+        state[k] = DEAD
+        if bonded and k < n_bonds:
+            broken_mode[k] = MODE_TENSILE
+            broken_step[k] = step
+            _record_crack(k, pos, a, ra, pen, nx, ny, nz, 0.5 * knk * d * d
+                          + 0.5 * (shear[k, 0] ** 2 + shear[k, 1] ** 2 + shear[k, 2] ** 2) / ksk,
+                          crack_point, crack_normal, crack_energy)
+        _zero(force, pen_out, k)
+        return
+    fn = knk * d
+    if zeta > 1.0 and d < 0.0:
+        # softening branch (eq. 3.11), with secant unloading from the largest opening
+        dt_el = fn_max / knk
+        u = -d
+        if u > dmax[k]:
+            dmax[k] = u
+        um = dmax[k]
+        if um > dt_el:
+            env = fn_max * (zeta * dt_el - um) / ((zeta - 1.0) * dt_el)
+            fn = -env * u / um
+
+    # rotate the stored shear force into the current contact plane (ScGeom::rotate)
+    ox = normal[k, 0]
+    oy = normal[k, 1]
+    oz = normal[k, 2]
+    ax = oy * nz - oz * ny
+    ay = oz * nx - ox * nz
+    az = ox * ny - oy * nx
+    sx = shear[k, 0]
+    sy = shear[k, 1]
+    sz = shear[k, 2]
+    cx = sy * az - sz * ay
+    cy = sz * ax - sx * az
+    cz = sx * ay - sy * ax
+    sx -= cx
+    sy -= cy
+    sz -= cz
+    ang = 0.5 * dt * (ox * (angvel[a, 0] + angvel[b, 0]) + oy * (angvel[a, 1] + angvel[b, 1])
+                      + oz * (angvel[a, 2] + angvel[b, 2]))
+    tx = ang * ox
+    ty = ang * oy
+    tz = ang * oz
+    cx = sy * tz - sz * ty
+    cy = sz * tx - sx * tz
+    cz = sx * ty - sy * tx
+    sx -= cx
+    sy -= cy
+    sz -= cz
+
+    # incremental shear displacement at the contact point (ScGeom::getIncidentVel)
+    alpha = (ra + rb) * inv
+    wa0 = angvel[a, 0]
+    wa1 = angvel[a, 1]
+    wa2 = angvel[a, 2]
+    wb0 = angvel[b, 0]
+    wb1 = angvel[b, 1]
+    wb2 = angvel[b, 2]
+    # wb x (-rb n) - wa x (ra n) = -(rb wb + ra wa) x n
+    qx = rb * wb0 + ra * wa0
+    qy = rb * wb1 + ra * wa1
+    qz = rb * wb2 + ra * wa2
+    rvx = alpha * (vel[b, 0] - vel[a, 0]) - (qy * nz - qz * ny)
+    rvy = alpha * (vel[b, 1] - vel[a, 1]) - (qz * nx - qx * nz)
+    rvz = alpha * (vel[b, 2] - vel[a, 2]) - (qx * ny - qy * nx)
+    rn = rvx * nx + rvy * ny + rvz * nz
+    ksdt = ksk * dt
+    sx -= ksdt * (rvx - rn * nx)
+    sy -= ksdt * (rvy - rn * ny)
+    sz -= ksdt * (rvz - rn * nz)
+
+    # Mohr-Coulomb cap (eq. 3.13 bonded, eq. 3.14 frictional)
+    fs_cap = fs_max + fn * tan_phi
+    fs2 = sx * sx + sy * sy + sz * sz
+    # |Fs| > cap, without a square root in the common (elastic) case
+    if fs_cap < 0.0 or fs2 > fs_cap * fs_cap:
+        fs_norm = np.sqrt(fs2)
+        if fs_norm != 0.0:
+            scale = fs_cap / fs_norm
+            sx *= scale
+            sy *= scale
+            sz *= scale
+        else:
+            sx = 0.0
+            sy = 0.0
+            sz = 0.0
+        if st == BONDED:
+            if k < n_bonds:
+                broken_mode[k] = MODE_SHEAR
+                broken_step[k] = step
+                _record_crack(k, pos, a, ra, pen, nx, ny, nz,
+                              0.5 * knk * d * d + 0.5 * (sx * sx + sy * sy + sz * sz) / ksk,
+                              crack_point, crack_normal, crack_energy)
+            if d < 0.0:
+                state[k] = DEAD
+                _zero(force, pen_out, k)
+                return
+            state[k] = sheared
+
+    shear[k, 0] = sx
+    shear[k, 1] = sy
+    shear[k, 2] = sz
+    normal[k, 0] = nx
+    normal[k, 1] = ny
+    normal[k, 2] = nz
+    force[k, 0] = fn * nx + sx
+    force[k, 1] = fn * ny + sy
+    force[k, 2] = fn * nz + sz
+    pen_out[k] = pen
+
+
+
+
+#: interactions per chunk of :func:`interaction_forces`: its 32 buffer rows (16 kB) stay in L1
+CHUNK = 64
+#: chunks per block, the unit of work of a thread (its buffers are allocated once per block)
+BLOCK_CHUNKS = 32
+#: rows of the chunk buffer: inputs gathered per live interaction, then the results
+(_DX, _DY, _DZ, _RA, _RB, _VX, _VY, _VZ, _WX, _WY, _WZ, _QX, _QY, _QZ, _ID, _S0, _S1, _S2, _O0, _O1, _O2,
+ _SX, _SY, _SZ, _NX, _NY, _NZ, _FX, _FY, _FZ, _PEN, _ROWS) = range(32)
+
+
 @njit(**PAR_FLAGS)
 def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
                        radius, dt, mat, step, n_bonds, broken_mode, broken_step, crack_point, crack_normal,
@@ -167,152 +326,193 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     shear rupture); these writes only read values the force computation has made.  Each
     iteration touches only its own interaction: no shared writes, so the result does
     not depend on thread scheduling.  ``mat``: :func:`material`.
+
+    How (bit for bit the arithmetic of :func:`_law_one`, which states the law once): the
+    interactions go in chunks of :data:`CHUNK`.  Phase 1 (scalar) lists the chunk's live
+    interactions and gathers their spheres' data and their own state into contiguous buffers;
+    phase 2 evaluates the common case (elastic, below the cap, nothing erased) branch-free on
+    the buffers, which LLVM vectorises (AVX2: 4 interactions at a time; IEEE operations give the
+    same bits in vector and scalar form, and ``fastmath`` stays off) and flags the rest; phase 3
+    writes the results back, and hands every flagged interaction to :func:`_law_one`, whose
+    inputs phase 2 left untouched.  Each thread takes whole blocks of :data:`BLOCK_CHUNKS` chunks.
     """
     young, poisson, t_strength, cohesion, tan_b, tan_c, zeta, keep_phi_b = mat
-    sheared = SHEARED if keep_phi_b != 0.0 else FRICTIONAL
-    for k in prange(n_act):
-        st = state[k]
-        if st == DEAD:
-            continue
-        a = ia[k]
-        b = ib[k]
-        ra = radius[a]
-        rb = radius[b]
-        dx = pos[b, 0] - pos[a, 0]
-        dy = pos[b, 1] - pos[a, 1]
-        dz = pos[b, 2] - pos[a, 2]
-        dist = np.sqrt(dx * dx + dy * dy + dz * dz)
-        inv = 1.0 / dist  # one division on the critical path instead of four
-        nx = dx * inv
-        ny = dy * inv
-        nz = dz * inv
-        pen = ra + rb - dist
-        d = pen - init_d[k]
-        knk, ksk = pair_stiffness(ra, rb, young, poisson)
-        if st == BONDED:
-            rmin = min(ra, rb)
-            area = np.pi * rmin * rmin
-            fn_max = t_strength * area
-            fs_max = cohesion * area
-            tan_phi = tan_b
-        else:
-            fn_max = 0.0
-            fs_max = 0.0
-            tan_phi = tan_b if st == SHEARED else tan_c
-        if d < 0.0:
-            if st != BONDED:
-                state[k] = DEAD
-                _zero(force, pen_out, k)
-                continue
-            if fn_max > 0.0 and -d > zeta * fn_max / knk:
-                state[k] = DEAD
-                if k < n_bonds:
-                    broken_mode[k] = MODE_TENSILE
-                    broken_step[k] = step
-                    _record_crack(k, pos, a, ra, pen, nx, ny, nz, 0.5 * knk * d * d
-                                  + 0.5 * (shear[k, 0] ** 2 + shear[k, 1] ** 2 + shear[k, 2] ** 2) / ksk,
-                                  crack_point, crack_normal, crack_energy)
-                _zero(force, pen_out, k)
-                continue
-        fn = knk * d
-        if d < 0.0 and zeta > 1.0:
-            # softening branch (eq. 3.11), with secant unloading from the largest opening
-            dt_el = fn_max / knk
-            u = -d
-            if u > dmax[k]:
-                dmax[k] = u
-            um = dmax[k]
-            if um > dt_el:
-                env = fn_max * (zeta * dt_el - um) / ((zeta - 1.0) * dt_el)
-                fn = -env * u / um
-
-        # rotate the stored shear force into the current contact plane (ScGeom::rotate)
-        ox = normal[k, 0]
-        oy = normal[k, 1]
-        oz = normal[k, 2]
-        ax = oy * nz - oz * ny
-        ay = oz * nx - ox * nz
-        az = ox * ny - oy * nx
-        sx = shear[k, 0]
-        sy = shear[k, 1]
-        sz = shear[k, 2]
-        cx = sy * az - sz * ay
-        cy = sz * ax - sx * az
-        cz = sx * ay - sy * ax
-        sx -= cx
-        sy -= cy
-        sz -= cz
-        ang = 0.5 * dt * (ox * (angvel[a, 0] + angvel[b, 0]) + oy * (angvel[a, 1] + angvel[b, 1])
-                          + oz * (angvel[a, 2] + angvel[b, 2]))
-        tx = ang * ox
-        ty = ang * oy
-        tz = ang * oz
-        cx = sy * tz - sz * ty
-        cy = sz * tx - sx * tz
-        cz = sx * ty - sy * tx
-        sx -= cx
-        sy -= cy
-        sz -= cz
-
-        # incremental shear displacement at the contact point (ScGeom::getIncidentVel)
-        alpha = (ra + rb) * inv
-        wa0 = angvel[a, 0]
-        wa1 = angvel[a, 1]
-        wa2 = angvel[a, 2]
-        wb0 = angvel[b, 0]
-        wb1 = angvel[b, 1]
-        wb2 = angvel[b, 2]
-        # wb x (-rb n) - wa x (ra n) = -(rb wb + ra wa) x n
-        qx = rb * wb0 + ra * wa0
-        qy = rb * wb1 + ra * wa1
-        qz = rb * wb2 + ra * wa2
-        rvx = alpha * (vel[b, 0] - vel[a, 0]) - (qy * nz - qz * ny)
-        rvy = alpha * (vel[b, 1] - vel[a, 1]) - (qz * nx - qx * nz)
-        rvz = alpha * (vel[b, 2] - vel[a, 2]) - (qx * ny - qy * nx)
-        rn = rvx * nx + rvy * ny + rvz * nz
-        ksdt = ksk * dt
-        sx -= ksdt * (rvx - rn * nx)
-        sy -= ksdt * (rvy - rn * ny)
-        sz -= ksdt * (rvz - rn * nz)
-
-        # Mohr-Coulomb cap (eq. 3.13 bonded, eq. 3.14 frictional)
-        fs_cap = fs_max + fn * tan_phi
-        fs2 = sx * sx + sy * sy + sz * sz
-        # |Fs| > cap, without a square root in the common (elastic) case
-        if fs_cap < 0.0 or fs2 > fs_cap * fs_cap:
-            fs_norm = np.sqrt(fs2)
-            if fs_norm != 0.0:
-                scale = fs_cap / fs_norm
-                sx *= scale
-                sy *= scale
-                sz *= scale
-            else:
-                sx = 0.0
-                sy = 0.0
-                sz = 0.0
-            if st == BONDED:
-                if k < n_bonds:
-                    broken_mode[k] = MODE_SHEAR
-                    broken_step[k] = step
-                    _record_crack(k, pos, a, ra, pen, nx, ny, nz,
-                                  0.5 * knk * d * d + 0.5 * (sx * sx + sy * sy + sz * sz) / ksk,
-                                  crack_point, crack_normal, crack_energy)
-                if d < 0.0:
-                    state[k] = DEAD
-                    _zero(force, pen_out, k)
+    per_block = BLOCK_CHUNKS * CHUNK
+    n_blocks = (n_act + per_block - 1) // per_block
+    for blk in prange(n_blocks):
+        buf = np.empty((_ROWS, CHUNK))
+        bdx = buf[_DX]
+        bdy = buf[_DY]
+        bdz = buf[_DZ]
+        bra = buf[_RA]
+        brb = buf[_RB]
+        bvx = buf[_VX]
+        bvy = buf[_VY]
+        bvz = buf[_VZ]
+        bwx = buf[_WX]
+        bwy = buf[_WY]
+        bwz = buf[_WZ]
+        bqx = buf[_QX]
+        bqy = buf[_QY]
+        bqz = buf[_QZ]
+        bid = buf[_ID]
+        bs0 = buf[_S0]
+        bs1 = buf[_S1]
+        bs2 = buf[_S2]
+        bo0 = buf[_O0]
+        bo1 = buf[_O1]
+        bo2 = buf[_O2]
+        bsx = buf[_SX]
+        bsy = buf[_SY]
+        bsz = buf[_SZ]
+        bnx = buf[_NX]
+        bny = buf[_NY]
+        bnz = buf[_NZ]
+        bfx = buf[_FX]
+        bfy = buf[_FY]
+        bfz = buf[_FZ]
+        bpen = buf[_PEN]
+        bst = np.empty(CHUNK, dtype=np.int8)
+        rare = np.empty(CHUNK, dtype=np.uint8)
+        idx = np.empty(CHUNK, dtype=np.int64)
+        k_end = min(n_act, (blk + 1) * per_block)
+        for k0 in range(blk * per_block, k_end, CHUNK):
+            k1 = min(k0 + CHUNK, k_end)
+            # phase 1 (scalar): the live interactions of the chunk, and their spheres' data, into the buffers
+            nl = 0
+            for k in range(k0, k1):
+                idx[nl] = k
+                nl += state[k] != DEAD
+            for c in range(nl):
+                k = idx[c]
+                a = ia[k]
+                b = ib[k]
+                ra = radius[a]
+                rb = radius[b]
+                bra[c] = ra
+                brb[c] = rb
+                bdx[c] = pos[b, 0] - pos[a, 0]
+                bdy[c] = pos[b, 1] - pos[a, 1]
+                bdz[c] = pos[b, 2] - pos[a, 2]
+                bvx[c] = vel[b, 0] - vel[a, 0]
+                bvy[c] = vel[b, 1] - vel[a, 1]
+                bvz[c] = vel[b, 2] - vel[a, 2]
+                wa0 = angvel[a, 0]
+                wa1 = angvel[a, 1]
+                wa2 = angvel[a, 2]
+                wb0 = angvel[b, 0]
+                wb1 = angvel[b, 1]
+                wb2 = angvel[b, 2]
+                bwx[c] = wa0 + wb0
+                bwy[c] = wa1 + wb1
+                bwz[c] = wa2 + wb2
+                bqx[c] = rb * wb0 + ra * wa0
+                bqy[c] = rb * wb1 + ra * wa1
+                bqz[c] = rb * wb2 + ra * wa2
+                bst[c] = state[k]
+                bid[c] = init_d[k]
+                bs0[c] = shear[k, 0]
+                bs1[c] = shear[k, 1]
+                bs2[c] = shear[k, 2]
+                bo0[c] = normal[k, 0]
+                bo1[c] = normal[k, 1]
+                bo2[c] = normal[k, 2]
+            # phase 2 (vectorised): the law's common case on every live interaction of the chunk
+            for c in range(nl):
+                st = bst[c]
+                ra = bra[c]
+                rb = brb[c]
+                dx = bdx[c]
+                dy = bdy[c]
+                dz = bdz[c]
+                dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+                inv = 1.0 / dist
+                nx = dx * inv
+                ny = dy * inv
+                nz = dz * inv
+                pen = ra + rb - dist
+                d = pen - bid[c]
+                knk = 2.0 * young * ra * rb / (ra + rb)
+                ksk = poisson * knk
+                bonded = st == BONDED
+                rmin = min(ra, rb)
+                area = np.pi * rmin * rmin
+                fn_max_b = t_strength * area
+                fs_max_b = cohesion * area
+                fn_max = fn_max_b if bonded else 0.0
+                fs_max = fs_max_b if bonded else 0.0
+                tan_phi = tan_b if (bonded | (st == SHEARED)) else tan_c
+                d_rupture = zeta * fn_max / knk
+                opened = (d < 0.0) & ((st != BONDED) | ((fn_max > 0.0) & (-d > d_rupture)) | (zeta > 1.0))
+                fn = knk * d
+                ox = bo0[c]
+                oy = bo1[c]
+                oz = bo2[c]
+                ax = oy * nz - oz * ny
+                ay = oz * nx - ox * nz
+                az = ox * ny - oy * nx
+                s0 = bs0[c]
+                s1 = bs1[c]
+                s2 = bs2[c]
+                cx = s1 * az - s2 * ay
+                cy = s2 * ax - s0 * az
+                cz = s0 * ay - s1 * ax
+                sx = s0 - cx
+                sy = s1 - cy
+                sz = s2 - cz
+                ang = 0.5 * dt * (ox * bwx[c] + oy * bwy[c] + oz * bwz[c])
+                tx = ang * ox
+                ty = ang * oy
+                tz = ang * oz
+                cx = sy * tz - sz * ty
+                cy = sz * tx - sx * tz
+                cz = sx * ty - sy * tx
+                sx -= cx
+                sy -= cy
+                sz -= cz
+                alpha = (ra + rb) * inv
+                qx = bqx[c]
+                qy = bqy[c]
+                qz = bqz[c]
+                rvx = alpha * bvx[c] - (qy * nz - qz * ny)
+                rvy = alpha * bvy[c] - (qz * nx - qx * nz)
+                rvz = alpha * bvz[c] - (qx * ny - qy * nx)
+                rn = rvx * nx + rvy * ny + rvz * nz
+                ksdt = ksk * dt
+                sx -= ksdt * (rvx - rn * nx)
+                sy -= ksdt * (rvy - rn * ny)
+                sz -= ksdt * (rvz - rn * nz)
+                fs_cap = fs_max + fn * tan_phi
+                fs2 = sx * sx + sy * sy + sz * sz
+                rare[c] = opened | (fs_cap < 0.0) | (fs2 > fs_cap * fs_cap)
+                bsx[c] = sx
+                bsy[c] = sy
+                bsz[c] = sz
+                bnx[c] = nx
+                bny[c] = ny
+                bnz[c] = nz
+                bfx[c] = fn * nx + sx
+                bfy[c] = fn * ny + sy
+                bfz[c] = fn * nz + sz
+                bpen[c] = pen
+            # phase 3 (scalar): results back into the interaction arrays; the rare ones by the whole law
+            for c in range(nl):
+                k = idx[c]
+                if rare[c] != 0:
+                    _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt,
+                             mat, step, n_bonds, broken_mode, broken_step, crack_point, crack_normal,
+                             crack_energy, force, pen_out)
                     continue
-                state[k] = sheared
-
-        shear[k, 0] = sx
-        shear[k, 1] = sy
-        shear[k, 2] = sz
-        normal[k, 0] = nx
-        normal[k, 1] = ny
-        normal[k, 2] = nz
-        force[k, 0] = fn * nx + sx
-        force[k, 1] = fn * ny + sy
-        force[k, 2] = fn * nz + sz
-        pen_out[k] = pen
+                shear[k, 0] = bsx[c]
+                shear[k, 1] = bsy[c]
+                shear[k, 2] = bsz[c]
+                normal[k, 0] = bnx[c]
+                normal[k, 1] = bny[c]
+                normal[k, 2] = bnz[c]
+                force[k, 0] = bfx[c]
+                force[k, 1] = bfy[c]
+                force[k, 2] = bfz[c]
+                pen_out[k] = bpen[c]
 
 
 @njit(**PAR_FLAGS)

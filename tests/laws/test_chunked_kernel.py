@@ -1,0 +1,99 @@
+"""The law's vectorised chunk kernel gives bit for bit what the one-interaction law gives.
+
+``interaction_forces`` evaluates the common case in vectorised chunks and sends every interaction
+that needs a branch to ``_law_one``; this checks both paths on a scene made to exercise every
+branch (erased slots, bonds breaking in tension and in shear, sliding frictional contacts, the
+softening branch), against ``_law_one`` applied to each interaction in turn.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jcfpm.core.state import Scene
+from jcfpm.io import read_packing
+from jcfpm.laws import jcfpm as contact
+from jcfpm.params import validate_params
+
+PACK = Path(__file__).resolve().parents[1] / "data" / "yade" / "pack_small_r1.0mm.txt"
+OUT = ("state", "dmax", "shear", "normal", "force", "pen", "broken_mode", "broken_step", "crack_point",
+       "crack_normal", "crack_energy")
+
+
+def _stirred_scene(softening, seed=3):
+    """The small specimen, its bonds strained at random: positions jittered by up to 4 % of R, random
+    velocities, spins and stored shear forces, a fifth of the slots erased and a fifth frictional."""
+    pos, rad, _ = read_packing(PACK)
+    sc = Scene(pos, rad, validate_params(dict(softening=softening, yade_compat=True)))
+    rng = np.random.default_rng(seed)
+    r = float(rad.mean())
+    sc.pos += rng.uniform(-0.04 * r, 0.04 * r, sc.pos.shape)
+    sc.vel[:] = rng.normal(0.0, 0.05, sc.vel.shape)
+    sc.angvel[:] = rng.normal(0.0, 50.0, sc.angvel.shape)
+    m = sc.n_act
+    sc.shear[:m] = rng.normal(0.0, 15.0, (m, 3))  # [N]; c A = 28 N at R 1 mm
+    u = rng.random(m)
+    sc.state[:m][u < 0.2] = contact.DEAD
+    sc.state[:m][(u >= 0.2) & (u < 0.3)] = contact.FRICTIONAL
+    sc.state[:m][(u >= 0.3) & (u < 0.4)] = contact.SHEARED
+    sc.dmax[:m] = rng.uniform(0.0, 1e-6, m)
+    return sc
+
+
+def _arrays(sc):
+    return {k: getattr(sc, k).copy() for k in OUT}
+
+
+def _run_chunked(sc, step):
+    contact.interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal, sc.pos,
+                               sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds, sc.broken_mode,
+                               sc.broken_step, sc.crack_point, sc.crack_normal, sc.crack_energy, sc.force, sc.pen)
+
+
+def _run_one_by_one(sc, step):
+    for k in range(sc.n_act):
+        if sc.state[k] != contact.DEAD:
+            contact._law_one(k, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal, sc.pos, sc.vel,
+                             sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds, sc.broken_mode, sc.broken_step,
+                             sc.crack_point, sc.crack_normal, sc.crack_energy, sc.force, sc.pen)
+
+
+@pytest.mark.parametrize("softening", [1.0, 2.5])
+def test_chunked_law_is_bitwise_the_one_interaction_law(softening):
+    sc = _stirred_scene(softening)
+    state0 = sc.state[: sc.n_act].copy()
+    start = _arrays(sc)
+    _run_chunked(sc, step=11)
+    chunked = _arrays(sc)
+    for k, v in start.items():
+        getattr(sc, k)[...] = v
+    _run_one_by_one(sc, step=11)
+    single = _arrays(sc)
+    for k in OUT:
+        assert np.array_equal(chunked[k], single[k], equal_nan=True), k
+    # every branch was taken: the check above covered both paths
+    st = single["state"][: sc.n_act]
+    assert np.count_nonzero(single["broken_mode"] == contact.MODE_TENSILE) > 10
+    assert np.count_nonzero(single["broken_mode"] == contact.MODE_SHEAR) > 10
+    assert np.count_nonzero((state0 != contact.DEAD) & (st == contact.DEAD)) > 20      # erased this step
+    assert np.count_nonzero((state0 == contact.BONDED) & (st == contact.BONDED)) > 100  # the common case
+    fs = np.linalg.norm(single["shear"][: sc.n_act], axis=1)
+    assert np.count_nonzero((state0 == contact.FRICTIONAL) & (st == contact.FRICTIONAL) & (fs > 0)) > 10
+    if softening > 1.0:
+        assert np.any(single["dmax"][: sc.n_act] != start["dmax"][: sc.n_act])  # the softening branch ran
+
+
+def test_chunked_law_handles_chunk_and_block_edges():
+    """Interaction counts that end inside a chunk and inside a block give the one-by-one result too."""
+    for n_act in (1, contact.CHUNK - 1, contact.CHUNK + 1, contact.CHUNK * contact.BLOCK_CHUNKS + 5):
+        sc = _stirred_scene(1.0, seed=n_act)
+        n_act = min(n_act, sc.n_act)
+        sc.n_act = n_act
+        start = _arrays(sc)
+        _run_chunked(sc, step=2)
+        chunked = _arrays(sc)
+        for k, v in start.items():
+            getattr(sc, k)[...] = v
+        _run_one_by_one(sc, step=2)
+        for k in OUT:
+            assert np.array_equal(chunked[k], getattr(sc, k), equal_nan=True), (n_act, k)
