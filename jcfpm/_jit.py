@@ -40,8 +40,10 @@ if "NUMBA_THREADING_LAYER" not in os.environ and "NUMBA_THREADING_LAYER_PRIORITY
 # noalias, and LLVM's default allows 8 such checks per loop ("loop not vectorized: too many memory
 # checks needed").  The checks run once per loop entry (a chunk of 64 interactions).  These are
 # process-wide LLVM options: other numba code compiled in the same process may vectorise more.
+# The leapfrog (jcfpm.core.integrate) on flat views of the (n, 3) arrays needs more run-time
+# assumptions on its strides than the default 16 ("too many SCEV assumptions").
 for _opt in ("--runtime-memory-check-threshold=1000", "--vectorize-memory-check-threshold=1000",
-             "--memory-check-merge-threshold=1000"):
+             "--memory-check-merge-threshold=1000", "--vectorize-scev-check-threshold=1000"):
     _llvm.set_option("jcfpm", _opt)
 
 JIT_FLAGS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")

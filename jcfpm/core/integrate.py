@@ -132,38 +132,77 @@ def add_tail_forces(n_csr, n_act, ia, ib, force, normal, pen, radius, f_out, t_o
 
 @njit(**JIT_FLAGS)
 def damped_acceleration(f, m, v, dt, damping):
-    """Cundall local damping on one component (Yade cundallDamping2nd)."""
+    """Cundall local damping on one component (Yade cundallDamping2nd): ``a = f/m`` scaled by
+    ``1 - damping sign(a (v + dt a / 2))`` (sign(0) = 0).  Written as a select, not a branch, so
+    that :func:`leapfrog` vectorises; the product is that of ``a *= 1 -/+ damping``, bit for bit."""
     a = f / m
     s = a * (v + 0.5 * dt * a)
-    if s > 0.0:
-        a *= 1.0 - damping
-    elif s < 0.0:
-        a *= 1.0 + damping
-    return a
+    g = 1.0 - damping if s > 0.0 else (1.0 + damping if s < 0.0 else 1.0)
+    return a * g
+
+
+#: spheres per block of :func:`leapfrog` (a thread's unit of work)
+SPHERE_BLOCK = 2048
 
 
 @njit(**PAR_FLAGS)
 def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref, disp2):
     """One leapfrog step of every sphere; ``disp2[i]`` = squared displacement since
-    ``pos_ref``.  Returns the largest ``disp2``."""
+    ``pos_ref``.  Returns the largest ``disp2``.
+
+    Branch-free over the spheres of a block, on flat views of the (n, 3) arrays, so that LLVM
+    vectorises it (a blocked degree of freedom keeps its velocity by a select); the largest
+    displacement is taken in a second, scalar loop per block.  The arithmetic per component is
+    the scalar form's, bit for bit: ``v += dt a`` unless blocked, ``x += dt v``."""
+    ff = f.reshape(-1)
+    tt = t.reshape(-1)
+    pp = pos.reshape(-1)
+    vv = vel.reshape(-1)
+    ww = angvel.reshape(-1)
+    pr = pos_ref.reshape(-1)
+    fx = fixed.reshape(-1)
+    fe = f_ext.reshape(-1)
+    n_blocks = (n + SPHERE_BLOCK - 1) // SPHERE_BLOCK
+    block_max = np.zeros(n_blocks)
+    for blk in prange(n_blocks):
+        i0 = blk * SPHERE_BLOCK
+        i1 = min(n, i0 + SPHERE_BLOCK)
+        # views that start at the block: indices from 0, which LLVM can bound
+        fb = ff[3 * i0:3 * i1]
+        tb = tt[3 * i0:3 * i1]
+        pb = pp[3 * i0:3 * i1]
+        vb = vv[3 * i0:3 * i1]
+        wb = ww[3 * i0:3 * i1]
+        rb = pr[3 * i0:3 * i1]
+        xb = fx[6 * i0:6 * i1]
+        eb = fe[3 * i0:3 * i1] if has_ext else fe[:0]
+        mb = mass[i0:i1]
+        ib = inertia[i0:i1]
+        db = disp2[i0:i1]
+        for i in range(i1 - i0):
+            m = mb[i]
+            ii = ib[i]
+            d2 = 0.0
+            for c in range(3):
+                j = 3 * i + c
+                fc = fb[j] + eb[j] if has_ext else fb[j]
+                v0 = vb[j]
+                v1 = v0 + dt * damped_acceleration(fc, m, v0, dt, damping)
+                v = v0 if xb[6 * i + c] != 0 else v1
+                vb[j] = v
+                x = pb[j] + dt * v
+                pb[j] = x
+                dd = x - rb[j]
+                d2 = dd * dd if c == 0 else d2 + dd * dd
+                w0 = wb[j]
+                w1 = w0 + dt * damped_acceleration(tb[j], ii, w0, dt, damping)
+                wb[j] = w0 if xb[6 * i + 3 + c] != 0 else w1
+            db[i] = d2
+        mx = 0.0
+        for i in range(i1 - i0):
+            mx = max(mx, db[i])
+        block_max[blk] = mx
     mx = 0.0
-    for i in prange(n):
-        m = mass[i]
-        for c in range(3):
-            if fixed[i, c] == 0:
-                fc = f[i, c]
-                if has_ext:
-                    fc += f_ext[i, c]
-                vel[i, c] += dt * damped_acceleration(fc, m, vel[i, c], dt, damping)
-            pos[i, c] += dt * vel[i, c]
-        ii = inertia[i]
-        for c in range(3):
-            if fixed[i, 3 + c] == 0:
-                angvel[i, c] += dt * damped_acceleration(t[i, c], ii, angvel[i, c], dt, damping)
-        ddx = pos[i, 0] - pos_ref[i, 0]
-        ddy = pos[i, 1] - pos_ref[i, 1]
-        ddz = pos[i, 2] - pos_ref[i, 2]
-        d2 = ddx * ddx + ddy * ddy + ddz * ddz
-        disp2[i] = d2
-        mx = max(mx, d2)
+    for b in range(n_blocks):
+        mx = max(mx, block_max[b])
     return mx
