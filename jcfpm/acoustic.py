@@ -68,6 +68,13 @@ def magnitude(energy):
         return np.where(e > 0, (2.0 / 3.0) * np.log10(np.where(e > 0, e, 1.0)) - 3.2, np.nan)
 
 
+def unit_rows(v):
+    """Rows of ``v`` as float64 unit vectors (the law records crack normals in single precision)."""
+    v = np.asarray(v, dtype=np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
 def crack_table(broken_mode, broken_step, crack_point, crack_normal, crack_energy, ia, ib, radius, order, dt,
                 strain_of_steps):
     """The ``cracks`` rows (module docstring) from the scene's per-bond records.
@@ -85,10 +92,10 @@ def crack_table(broken_mode, broken_step, crack_point, crack_normal, crack_energ
         "step": steps,
         "time": steps * float(dt),
         "strain": np.asarray(strain_of_steps(steps), dtype=float),
-        "position": crack_point[k].copy(),
-        "normal": crack_normal[k].copy(),
+        "position": crack_point[k].astype(np.float64),
+        "normal": unit_rows(crack_normal[k]),
         "mode": broken_mode[k].astype(np.int8),
-        "energy": crack_energy[k].copy(),
+        "energy": crack_energy[k].astype(np.float64),
         "area": np.pi * rmin * rmin,
         "sphere_ids": np.stack([order[a], order[b]], 1).astype(np.int32),
         "bond": k.astype(np.int64),

@@ -45,6 +45,7 @@ from xml.sax.saxutils import quoteattr
 import meshio
 import numpy as np
 
+from .acoustic import unit_rows
 from .io import atomic_path
 
 
@@ -138,7 +139,7 @@ def crack_fields(test):
     sc = test.sc
     k = np.flatnonzero(sc.broken_mode != 0)
     a, b = sc.ia[k], sc.ib[k]
-    pts = sc.crack_point[k]  # recorded by the law at rupture
+    pts = sc.crack_point[k].astype(np.float64)  # recorded by the law at rupture (single precision)
     rmin = np.minimum(sc.radius[a], sc.radius[b])
     steps = sc.broken_step[k]
     return pts, {
@@ -148,8 +149,8 @@ def crack_fields(test):
         "bond": k.astype(np.int64),
         "sphere_a": sc.order[a].astype(np.int64),
         "sphere_b": sc.order[b].astype(np.int64),
-        "normal": sc.crack_normal[k].copy(),
-        "energy": sc.crack_energy[k].copy(),
+        "normal": unit_rows(sc.crack_normal[k]),
+        "energy": sc.crack_energy[k].astype(np.float64),
         "disc_radius": rmin,
     }
 

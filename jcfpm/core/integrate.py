@@ -48,6 +48,25 @@ def build_csr(n, n_act, ia, ib):
     return ptr, ent
 
 
+@njit(**JIT_FLAGS)
+def link_candidates(cand_a, cand_b, ptr, ent, ia, ib, state):
+    """Interaction index of each candidate pair (a, b), or -1 when it has no live interaction:
+    found in sphere a's CSR entries (``ptr``, ``ent`` over every interaction), without the sorted
+    keys a search over all pairs would need (int32, one per candidate)."""
+    link = np.full(cand_a.shape[0], -1, dtype=np.int32)
+    for c in range(cand_a.shape[0]):
+        a = cand_a[c]
+        b = cand_b[c]
+        for e in range(ptr[a], ptr[a + 1]):
+            k = ent[e]
+            if k < 0:
+                k = -k - 1
+            if ia[k] == a and ib[k] == b and state[k] != 0:
+                link[c] = k
+                break
+    return link
+
+
 @njit(**PAR_FLAGS)
 def gather_forces(n, ptr, ent, force, normal, pen, radius, f_out, t_out):
     """Sum interaction forces and torques onto spheres (fixed order, see module doc)."""

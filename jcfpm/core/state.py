@@ -26,7 +26,7 @@ import numpy as np
 
 from ..laws import get_law
 from . import walls
-from .integrate import build_csr
+from .integrate import build_csr, link_candidates
 from .neighbours import pairs_within, spatial_order
 
 DEAD = 0  # the interaction state every law uses for an erased slot
@@ -55,7 +55,7 @@ class Scene:
         self.mass = rho * 4.0 / 3.0 * math.pi * self.radius ** 3
         self.inertia = 0.4 * self.mass * self.radius ** 2
         self.fixed = np.zeros((n, 6), dtype=np.uint8)
-        self.f_ext = np.zeros((n, 3))
+        self.f_ext = np.zeros((0, 3))  # allocated by enable_external_forces, for a scene that uses it
         self.has_ext = False
         self.f = np.zeros((n, 3))
         self.t = np.zeros((n, 3))
@@ -80,15 +80,24 @@ class Scene:
 
     def _alloc_cracks(self):
         """Per-bond rupture records the law writes when bond k breaks: contact point (n_bonds, 3) [m],
-        unit normal (n_bonds, 3) [-], elastic energy held (n_bonds,) [J] (NaN / 0 while intact)."""
+        unit normal (n_bonds, 3) [-], elastic energy held (n_bonds,) [J] (NaN / 0 while intact).
+        Single precision (7 digits: 3 nm on a 5 cm specimen): outputs only, nothing in the motion reads
+        them, and they are the largest per-bond arrays (28 instead of 56 bytes a bond)."""
         nb = self.n_bonds
-        self.crack_point = np.full((nb, 3), np.nan)
-        self.crack_normal = np.full((nb, 3), np.nan)
-        self.crack_energy = np.zeros(nb)
+        self.crack_point = np.full((nb, 3), np.nan, dtype=np.float32)
+        self.crack_normal = np.full((nb, 3), np.nan, dtype=np.float32)
+        self.crack_energy = np.zeros(nb, dtype=np.float32)
 
     def _alloc(self, cap):
+        unused = set(getattr(self.law, "unused_arrays", lambda p: ())(self.params))
         for name, (shape, dtype) in self.law.INTER_ARRAYS.items():
-            setattr(self, name, np.zeros((cap,) + shape, dtype=dtype))
+            setattr(self, name, np.zeros((0 if name in unused else cap,) + shape, dtype=dtype))
+
+    def enable_external_forces(self):
+        """Allocate ``f_ext`` (n, 3) [N] (zero) and switch it on: the integrator adds it from now on."""
+        if self.f_ext.shape[0] != self.n:
+            self.f_ext = np.zeros((self.n, 3))
+        self.has_ext = True
 
     @property
     def kn(self):
@@ -107,6 +116,8 @@ class Scene:
         cap = max(need, int(1.5 * len(self.ia)))
         for name in self.law.INTER_ARRAYS:
             old = getattr(self, name)
+            if len(old) == 0:  # an array these parameters never use stays empty
+                continue
             new = np.zeros((cap,) + old.shape[1:], dtype=old.dtype)
             new[: self.n_act] = old[: self.n_act]
             setattr(self, name, new)
@@ -121,6 +132,8 @@ class Scene:
             return
         for name in self.law.INTER_ARRAYS:
             arr = getattr(self, name)
+            if len(arr) == 0:
+                continue
             arr[nb:m] = arr[keep_tail]
             arr[m:n_act] = 0
         self.n_act = m
@@ -137,22 +150,26 @@ class Scene:
         cand = pairs_within(self.pos, self.radius, 1.0, margin)
         self.cand_a = np.ascontiguousarray(cand[:, 0], dtype=np.int32)
         self.cand_b = np.ascontiguousarray(cand[:, 1], dtype=np.int32)
-        n = self.n
-        keys_c = self.cand_a.astype(np.int64) * n + self.cand_b
-        live = np.flatnonzero(self.state[: self.n_act] != DEAD)
-        keys_i = self.ia[live].astype(np.int64) * n + self.ib[live]
-        srt = np.argsort(keys_i, kind="stable")
-        keys_sorted = keys_i[srt]
-        link = np.full(len(keys_c), -1, dtype=np.int64)
-        if len(keys_sorted):
-            loc = np.minimum(np.searchsorted(keys_sorted, keys_c), len(keys_sorted) - 1)
-            found = keys_sorted[loc] == keys_c
-            link[found] = live[srt[loc[found]]]
-        self.cand_link = link
-        self.flag = np.zeros(len(keys_c), dtype=np.uint8)
-        self.pos_ref = self.pos.copy()
-        self.disp2 = np.zeros(n)
+        del cand
+        self.cand_link = link_candidates(self.cand_a, self.cand_b, self.ptr, self.ent, self.ia, self.ib, self.state)
+        self.flag = np.zeros(len(self.cand_a), dtype=np.uint8)
+        if getattr(self, "pos_ref", None) is not None and self.pos_ref.shape == self.pos.shape:
+            np.copyto(self.pos_ref, self.pos)  # in place: no second copy of the positions at a rebuild
+        else:
+            self.pos_ref = self.pos.copy()
+            self.disp2 = np.zeros(self.n)
         walls.rebuild(self, margin)
+
+    #: arrays only the stepping needs, rebuilt by :meth:`rebuild_candidates`
+    NEIGHBOUR_ARRAYS = ("cand_a", "cand_b", "cand_link", "flag", "ptr", "ent", "pos_ref", "disp2")
+
+    def release_neighbour_list(self):
+        """Free the neighbour list, the CSR and the rebuild reference (about 150 bytes a sphere) once
+        the run is over, so that writing its output does not add to the peak memory; a later
+        :meth:`advance` rebuilds them first."""
+        for name in self.NEIGHBOUR_ARRAYS:
+            if hasattr(self, name):
+                delattr(self, name)
 
     # ------------------------------------------------------------------ time stepping
     def prepare(self, margin):
@@ -166,6 +183,8 @@ class Scene:
         """Advance exactly ``n_steps`` time steps (rebuilding neighbours and growing arrays as needed)."""
         damping = self.params["damping"] if damping is None else damping
         law = self.law
+        if not hasattr(self, "cand_a"):  # released (release_neighbour_list)
+            self.rebuild_candidates(self.margin)
         left = n_steps
         while left > 0:
             done, code, n_act = law.advance(self, left, damping)
@@ -181,6 +200,8 @@ class Scene:
     def compute_forces(self, step=0):
         """Evaluate the contact law and sphere forces ``f``, torques ``t`` at the current
         state without moving anything (note: updates the interactions' own state)."""
+        if not hasattr(self, "cand_a") and hasattr(self, "margin"):  # released (release_neighbour_list)
+            self.rebuild_candidates(self.margin)
         self.law.compute_forces(self, step)
 
     def warm_up(self):

@@ -571,7 +571,8 @@ def append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
         ib[k] = b
         state[k] = FRICTIONAL
         init_d[k] = radius[a] + radius[b] - dist
-        dmax[k] = 0.0
+        if dmax.shape[0] > 0:  # empty without softening (unused_arrays)
+            dmax[k] = 0.0
         shear[k, 0] = 0.0
         shear[k, 1] = 0.0
         shear[k, 2] = 0.0
@@ -637,6 +638,12 @@ def run_steps(n_steps, step0, n_act, n_bonds, n_csr,
 INTER_ARRAYS = {"ia": ((), np.int32), "ib": ((), np.int32), "state": ((), np.int8),
                 "init_d": ((), np.float64), "dmax": ((), np.float64), "pen": ((), np.float64),
                 "shear": ((3,), np.float64), "normal": ((3,), np.float64), "force": ((3,), np.float64)}
+
+
+def unused_arrays(params):
+    """Names of :data:`INTER_ARRAYS` that these parameters never read (the core keeps them empty,
+    0 slots): ``dmax``, the largest opening, serves the softening branch only (``softening`` > 1)."""
+    return () if float(params["softening"]) > 1.0 else ("dmax",)
 
 
 def bond_range(params):

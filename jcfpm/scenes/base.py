@@ -165,6 +165,7 @@ class LoadTest:
         if progress is not None:
             progress(sc.step, self.hist["strain"][-1], self.hist["stress"][-1], self.peak,
                      (sc.step - step0) / max(time.time() - t_run, 1e-9), final=True)
+        sc.release_neighbour_list()  # the output's arrays take their place
         return self.result()
 
     def _sample(self):
@@ -251,11 +252,15 @@ class LoadTest:
         )
         out_attrs.update(self.result_attrs())
         inv = self.inv
-        a_in = sc.order[sc.ia[: sc.n_bonds]]
-        b_in = sc.order[sc.ib[: sc.n_bonds]]
+        # bond ids in the input order, int32 all the way (no int64 temporaries of every bond)
+        order = sc.order.astype(np.int32)
+        a_in, b_in = order[sc.ia[: sc.n_bonds]], order[sc.ib[: sc.n_bonds]]
+        bond_ids = np.empty((sc.n_bonds, 2), dtype=np.int32)
+        np.minimum(a_in, b_in, out=bond_ids[:, 0])
+        np.maximum(a_in, b_in, out=bond_ids[:, 1])
+        del a_in, b_in, order
         final = dict(
-            positions=sc.pos[inv], velocities=sc.vel[inv], radii=sc.radius[inv],
-            bond_ids=np.stack([np.minimum(a_in, b_in), np.maximum(a_in, b_in)], 1).astype(np.int32),
+            positions=sc.pos[inv], velocities=sc.vel[inv], radii=sc.radius[inv], bond_ids=bond_ids,
             bond_broken=(sc.broken_mode != 0).astype(np.int8), bond_mode=sc.broken_mode.copy(),
             bond_break_step=sc.broken_step.copy(),
             bond_break_strain=strain_at_steps(sc.broken_step, hist), positions0=self.pos0,

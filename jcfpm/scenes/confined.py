@@ -244,7 +244,7 @@ class ConfinedCompression(PlatenTest):
         sc.vel[:] = 0.0
         sc.fixed[self.bot_s, 2] = 0
         sc.fixed[self.top_s, 2] = 0
-        sc.has_ext = True
+        sc.enable_external_forces()
 
     def _apply(self, scale):
         sc = self.sc

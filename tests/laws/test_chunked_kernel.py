@@ -36,7 +36,8 @@ def _stirred_scene(softening, seed=3):
     sc.state[:m][u < 0.2] = contact.DEAD
     sc.state[:m][(u >= 0.2) & (u < 0.3)] = contact.FRICTIONAL
     sc.state[:m][(u >= 0.3) & (u < 0.4)] = contact.SHEARED
-    sc.dmax[:m] = rng.uniform(0.0, 1e-6, m)
+    if len(sc.dmax):  # kept only with softening (laws.jcfpm.unused_arrays)
+        sc.dmax[:m] = rng.uniform(0.0, 1e-6, m)
     return sc
 
 

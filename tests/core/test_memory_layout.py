@@ -1,0 +1,62 @@
+"""What the scene keeps in memory: arrays a run does not use stay empty, the neighbour list is linked
+without sorted keys, and it can be released and rebuilt (docs/performance.md, "Memory")."""
+from pathlib import Path
+
+import numpy as np
+
+from jcfpm.core.state import Scene
+from jcfpm.io import read_packing
+from jcfpm.laws import jcfpm as contact
+from jcfpm.params import validate_params
+
+PACK = Path(__file__).resolve().parents[1] / "data" / "yade" / "pack_small_r1.0mm.txt"
+
+
+def _scene(**kw):
+    pos, rad, _ = read_packing(PACK)
+    sc = Scene(pos, rad, validate_params(kw))
+    sc.vel[:, 2] = -0.05 * (sc.pos[:, 2] - sc.pos[:, 2].mean())  # squeeze: contacts form and bonds strain
+    sc.prepare(0.1 * float(sc.radius.min()))
+    return sc
+
+
+def test_unused_arrays_stay_empty_and_grow_and_compact_skip_them():
+    sc = _scene()
+    assert sc.dmax.shape == (0,) and sc.f_ext.shape == (0, 3)  # no softening, no external forces
+    assert sc.crack_point.dtype == np.float32 and sc.crack_energy.dtype == np.float32
+    sc.grow(len(sc.ia) + 10)
+    sc.compact()
+    assert sc.dmax.shape == (0,) and len(sc.shear) == len(sc.ia)
+    soft = _scene(softening=2.0)
+    assert soft.dmax.shape == (len(soft.ia),)
+    soft.enable_external_forces()
+    assert soft.has_ext and soft.f_ext.shape == (soft.n, 3)
+
+
+def test_candidate_links_match_a_search_over_sorted_keys():
+    sc = _scene()
+    sc.advance(300)
+    sc.state[: sc.n_act][::7] = contact.DEAD  # erased slots must not be linked
+    sc.rebuild_candidates(sc.margin)
+    n = sc.n
+    keys_c = sc.cand_a.astype(np.int64) * n + sc.cand_b
+    live = np.flatnonzero(sc.state[: sc.n_act] != contact.DEAD)
+    keys_i = sc.ia[live].astype(np.int64) * n + sc.ib[live]
+    expect = np.full(len(keys_c), -1)
+    lookup = dict(zip(keys_i.tolist(), live.tolist()))
+    for c, key in enumerate(keys_c.tolist()):
+        expect[c] = lookup.get(key, -1)
+    assert np.array_equal(sc.cand_link, expect)
+    assert np.count_nonzero(expect >= 0) > 100 and np.count_nonzero(expect < 0) > 0
+
+
+def test_released_neighbour_list_is_rebuilt_before_stepping():
+    sc = _scene()
+    sc.advance(50)
+    sc.release_neighbour_list()
+    assert not hasattr(sc, "cand_a") and not hasattr(sc, "ent")
+    sc.advance(50)
+    assert sc.step == 100 and len(sc.cand_a) > 0 and sc.ptr.shape == (sc.n + 1,)
+    sc.release_neighbour_list()
+    sc.compute_forces()
+    assert np.isfinite(sc.f).all()
