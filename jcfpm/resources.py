@@ -45,18 +45,20 @@ time limit is resubmitted with twice the time and continues from its checkpoint.
 
 Measurements behind the constants (this 2-core Xeon, one thread, README "Speed", docs/performance.md):
 
-- ``T_STEP`` 350 ns per particle-step: 264 ns steady state on the thesis cylinder (11 582 spheres,
-  3.79 M particle-steps/s), 313 ns on the 0.5 mm packing (195 525 spheres, load ~4), 295 ns on a
-  1.14 M-sphere packing, 286 ns for the whole 0.5 mm study run (1 938 s); the quick profile's box
-  runs (135-330 spheres) 3.7-5.6 M particle-steps/s.  350 ns covers the slowest of these with 12 %.
-- ``speedup`` two threads 1.93x one thread (OpenMP, idle machine, ``results/threads.json``).
+- ``T_STEP`` 350 ns per particle-step, one thread: an upper bound.  The vectorised kernels measure 162 ns
+  steady state on the thesis cylinder (11 582 spheres, 6.2 M particle-steps/s) and 207 ns on a 1.17 M-sphere
+  packing (``benchmarks/scale_million.py``); the 0.5 mm study run took 1 051 s on two threads (195 525
+  spheres, 37 300 steps: 144 ns per particle-step).  Earlier kernels: 264-313 ns.
+- ``speedup`` two threads 1.88x one thread on the thesis cylinder (``results/threads.json``); memory-bound
+  large runs gain less (144 ns on two threads for the 0.5 mm run against 207 ns on one at 1.17 M spheres),
+  which the 350 ns bound still covers.
 - ``T_START`` 30 s: numba compiles for about 20 s in a fresh cache (0.03 s cached), imports and the
   run file; ``T_SETUP`` 10 us per sphere for the bond search and set-up (0.2-0.7 s measured on the
   quick profile's boxes, mostly fixed cost).
 - ``MEM_BASE`` 200 MB: peak RSS 189 MB of a 150-sphere run inside a Snakemake job (quick profile,
   ``benchmarks/simulate/*.tsv``), the interpreter with numpy, scipy, numba 135 MiB.
 - ``MEM_PER_SPHERE`` 1.75 kB random (and rsa) / 2.25 kB hexagonal above the interpreter, peak, 0.5 mm
-  packings (docs/performance.md "Memory"); 1.37 kB at 1.14 M spheres.
+  packings (docs/performance.md "Memory"); 1.29 kB at 1.17 M spheres with the current arrays.
 - ``MARGIN`` 1.5 for a cluster node slower or busier than this one.
 - Packing (``rule pack``, README "Packings" cost): random 85-105 us per kept sphere, 147 s and 730 MB
   peak at 1.6 M spheres; :func:`pack_request` asks for ``MARGIN * (T_START + 150 us * N)`` and
