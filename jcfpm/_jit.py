@@ -36,10 +36,11 @@ if "NUMBA_THREADING_LAYER" not in os.environ and "NUMBA_THREADING_LAYER_PRIORITY
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]
 
 # The law's chunked kernel (jcfpm.laws.jcfpm.interaction_forces) vectorises only if LLVM may check
-# at run time that its ~35 buffer rows and arrays do not overlap: numba marks no array argument
+# at run time that its 32 buffer rows and its arrays do not overlap: numba marks no array argument
 # noalias, and LLVM's default allows 8 such checks per loop ("loop not vectorized: too many memory
 # checks needed").  The checks run once per loop entry (a chunk of 64 interactions).  These are
-# process-wide LLVM options: other numba code compiled in the same process may vectorise more.
+# process-wide LLVM options: other numba code compiled in the same process may vectorise more
+# (an option an LLVM version does not know is ignored with a message, not fatal).
 # The leapfrog (jcfpm.core.integrate) on flat views of the (n, 3) arrays needs more run-time
 # assumptions on its strides than the default 16 ("too many SCEV assumptions").
 for _opt in ("--runtime-memory-check-threshold=1000", "--vectorize-memory-check-threshold=1000",
