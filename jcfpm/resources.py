@@ -49,9 +49,9 @@ Measurements behind the constants (this 2-core Xeon, one thread, README "Speed",
   steady state on the thesis cylinder (11 582 spheres, 6.2 M particle-steps/s) and 207 ns on a 1.17 M-sphere
   packing (``benchmarks/scale_million.py``); the 0.5 mm study run took 1 051 s on two threads (195 525
   spheres, 37 300 steps: 144 ns per particle-step).  Earlier kernels: 264-313 ns.
-- ``speedup`` two threads 1.88x one thread on the thesis cylinder (``results/threads.json``); memory-bound
-  large runs gain less (144 ns on two threads for the 0.5 mm run against 207 ns on one at 1.17 M spheres),
-  which the 350 ns bound still covers.
+- ``speedup`` two threads 1.88x one thread on the thesis cylinder (``results/threads.json``); the study's
+  large runs 1.7-2.0x (0.5 mm: 20.8 against 36-43 steps/s; 0.75 mm hexagonal 899 against 483 s, random
+  279 against 139 s, ``docs/performance.md``).
 - ``T_START`` 30 s: numba compiles for about 20 s in a fresh cache (0.03 s cached), imports and the
   run file; ``T_SETUP`` 10 us per sphere for the bond search and set-up (0.2-0.7 s measured on the
   quick profile's boxes, mostly fixed cost).
