@@ -61,7 +61,7 @@ def link_candidates(cand_a, cand_b, ptr, ent, ia, ib, state):
             k = ent[e]
             if k < 0:
                 k = -k - 1
-            if ia[k] == a and ib[k] == b and state[k] != 0:
+            if ia[k] == a and ib[k] == b and state[k] != 0:  # 0: erased (every law)
                 link[c] = k
                 break
     return link

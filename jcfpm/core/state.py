@@ -171,6 +171,12 @@ class Scene:
             if hasattr(self, name):
                 delattr(self, name)
 
+    def _ensure_neighbour_list(self):
+        """Rebuild what :meth:`release_neighbour_list` freed (nothing to do otherwise, or before
+        :meth:`prepare` has set the margin)."""
+        if not hasattr(self, "cand_a") and hasattr(self, "margin"):
+            self.rebuild_candidates(self.margin)
+
     # ------------------------------------------------------------------ time stepping
     def prepare(self, margin):
         """Build the neighbour list with Verlet margin ``margin`` [m]; call before :meth:`advance`."""
@@ -183,8 +189,7 @@ class Scene:
         """Advance exactly ``n_steps`` time steps (rebuilding neighbours and growing arrays as needed)."""
         damping = self.params["damping"] if damping is None else damping
         law = self.law
-        if not hasattr(self, "cand_a"):  # released (release_neighbour_list)
-            self.rebuild_candidates(self.margin)
+        self._ensure_neighbour_list()
         left = n_steps
         while left > 0:
             done, code, n_act = law.advance(self, left, damping)
@@ -200,8 +205,7 @@ class Scene:
     def compute_forces(self, step=0):
         """Evaluate the contact law and sphere forces ``f``, torques ``t`` at the current
         state without moving anything (note: updates the interactions' own state)."""
-        if not hasattr(self, "cand_a") and hasattr(self, "margin"):  # released (release_neighbour_list)
-            self.rebuild_candidates(self.margin)
+        self._ensure_neighbour_list()
         self.law.compute_forces(self, step)
 
     def warm_up(self):

@@ -49,6 +49,7 @@ import numpy as np
 from numba import njit
 
 from .._jit import JIT_FLAGS
+from .kinematics import incident_velocity, shear_increment, twist
 
 WALL_ARRAYS = ("wall_normal", "wall_origin", "wall_velocity", "wall_tan", "wall_ref", "wall_ptr", "wall_cand",
                "wall_shear", "wall_kn", "wall_ks", "wall_seat", "wall_force", "wall_touching")
@@ -187,31 +188,12 @@ def wall_forces(step, dt, walls, pos, vel, angvel, radius, f, t):
             n_touch += 1
             fn = kn[i] * u
             # twist of the stored shear force with the sphere's spin about n (ScGeom::rotate)
-            sx = shear[e, 0]
-            sy = shear[e, 1]
-            sz = shear[e, 2]
             ang = 0.5 * dt * (nx * angvel[i, 0] + ny * angvel[i, 1] + nz * angvel[i, 2])
-            tx = ang * nx
-            ty = ang * ny
-            tz = ang * nz
-            cx = sy * tz - sz * ty
-            cy = sz * tx - sx * tz
-            cz = sx * ty - sy * tx
-            sx -= cx
-            sy -= cy
-            sz -= cz
+            sx, sy, sz = twist(shear[e, 0], shear[e, 1], shear[e, 2], nx, ny, nz, ang)
             # incident velocity at the contact: v_i - v_w + w_i x (-R n)
-            qx = ri * angvel[i, 0]
-            qy = ri * angvel[i, 1]
-            qz = ri * angvel[i, 2]
-            rvx = vel[i, 0] - wvel[w, 0] - (qy * nz - qz * ny)
-            rvy = vel[i, 1] - wvel[w, 1] - (qz * nx - qx * nz)
-            rvz = vel[i, 2] - wvel[w, 2] - (qx * ny - qy * nx)
-            rn = rvx * nx + rvy * ny + rvz * nz
-            ksdt = ks[i] * dt
-            sx -= ksdt * (rvx - rn * nx)
-            sy -= ksdt * (rvy - rn * ny)
-            sz -= ksdt * (rvz - rn * nz)
+            rvx, rvy, rvz = incident_velocity(vel[i, 0] - wvel[w, 0], vel[i, 1] - wvel[w, 1], vel[i, 2] - wvel[w, 2],
+                                              ri * angvel[i, 0], ri * angvel[i, 1], ri * angvel[i, 2], nx, ny, nz)
+            sx, sy, sz = shear_increment(sx, sy, sz, rvx, rvy, rvz, nx, ny, nz, ks[i] * dt)
             cap = fn * mu
             fs2 = sx * sx + sy * sy + sz * sz
             if fs2 > cap * cap:

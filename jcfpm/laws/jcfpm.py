@@ -50,6 +50,7 @@ from numba import njit, prange
 
 from .._jit import JIT_FLAGS, PAR_FLAGS
 from ..core import walls as _walls
+from ..core.kinematics import incident_velocity, rotate_into_plane, shear_increment, twist
 from ..core.integrate import add_tail_forces, gather_forces, leapfrog
 from ..core.walls import wall_forces, wall_shift2
 from ..paramtable import Param
@@ -205,54 +206,23 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
             env = fn_max * (zeta * dt_el - um) / ((zeta - 1.0) * dt_el)
             fn = -env * u / um
 
-    # rotate the stored shear force into the current contact plane (ScGeom::rotate)
+    # rotate the stored shear force into the current contact plane and twist it (ScGeom::rotate)
     ox = normal[k, 0]
     oy = normal[k, 1]
     oz = normal[k, 2]
-    ax = oy * nz - oz * ny
-    ay = oz * nx - ox * nz
-    az = ox * ny - oy * nx
-    sx = shear[k, 0]
-    sy = shear[k, 1]
-    sz = shear[k, 2]
-    cx = sy * az - sz * ay
-    cy = sz * ax - sx * az
-    cz = sx * ay - sy * ax
-    sx -= cx
-    sy -= cy
-    sz -= cz
+    sx, sy, sz = rotate_into_plane(shear[k, 0], shear[k, 1], shear[k, 2], ox, oy, oz, nx, ny, nz)
     ang = 0.5 * dt * (ox * (angvel[a, 0] + angvel[b, 0]) + oy * (angvel[a, 1] + angvel[b, 1])
                       + oz * (angvel[a, 2] + angvel[b, 2]))
-    tx = ang * ox
-    ty = ang * oy
-    tz = ang * oz
-    cx = sy * tz - sz * ty
-    cy = sz * tx - sx * tz
-    cz = sx * ty - sy * tx
-    sx -= cx
-    sy -= cy
-    sz -= cz
+    sx, sy, sz = twist(sx, sy, sz, ox, oy, oz, ang)
 
-    # incremental shear displacement at the contact point (ScGeom::getIncidentVel)
+    # incremental shear displacement at the contact point (ScGeom::getIncidentVel), Yade's
+    # anti-ratcheting factor alpha on the translation; wb x (-rb n) - wa x (ra n) = -(rb wb + ra wa) x n
     alpha = (ra + rb) * inv
-    wa0 = angvel[a, 0]
-    wa1 = angvel[a, 1]
-    wa2 = angvel[a, 2]
-    wb0 = angvel[b, 0]
-    wb1 = angvel[b, 1]
-    wb2 = angvel[b, 2]
-    # wb x (-rb n) - wa x (ra n) = -(rb wb + ra wa) x n
-    qx = rb * wb0 + ra * wa0
-    qy = rb * wb1 + ra * wa1
-    qz = rb * wb2 + ra * wa2
-    rvx = alpha * (vel[b, 0] - vel[a, 0]) - (qy * nz - qz * ny)
-    rvy = alpha * (vel[b, 1] - vel[a, 1]) - (qz * nx - qx * nz)
-    rvz = alpha * (vel[b, 2] - vel[a, 2]) - (qx * ny - qy * nx)
-    rn = rvx * nx + rvy * ny + rvz * nz
-    ksdt = ksk * dt
-    sx -= ksdt * (rvx - rn * nx)
-    sy -= ksdt * (rvy - rn * ny)
-    sz -= ksdt * (rvz - rn * nz)
+    rvx, rvy, rvz = incident_velocity(alpha * (vel[b, 0] - vel[a, 0]), alpha * (vel[b, 1] - vel[a, 1]),
+                                      alpha * (vel[b, 2] - vel[a, 2]), rb * angvel[b, 0] + ra * angvel[a, 0],
+                                      rb * angvel[b, 1] + ra * angvel[a, 1], rb * angvel[b, 2] + ra * angvel[a, 2],
+                                      nx, ny, nz)
+    sx, sy, sz = shear_increment(sx, sy, sz, rvx, rvy, rvz, nx, ny, nz, ksk * dt)
 
     # Mohr-Coulomb cap (eq. 3.13 bonded, eq. 3.14 frictional)
     fs_cap = fs_max + fn * tan_phi
@@ -292,8 +262,6 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
     force[k, 1] = fn * ny + sy
     force[k, 2] = fn * nz + sz
     pen_out[k] = pen
-
-
 
 
 #: interactions per chunk of :func:`interaction_forces`: its 32 buffer rows (16 kB) stay in L1
@@ -432,8 +400,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 nz = dz * inv
                 pen = ra + rb - dist
                 d = pen - bid[c]
-                knk = 2.0 * young * ra * rb / (ra + rb)
-                ksk = poisson * knk
+                knk, ksk = pair_stiffness(ra, rb, young, poisson)
                 bonded = st == BONDED
                 rmin = min(ra, rb)
                 area = np.pi * rmin * rmin
@@ -448,40 +415,12 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 ox = bo0[c]
                 oy = bo1[c]
                 oz = bo2[c]
-                ax = oy * nz - oz * ny
-                ay = oz * nx - ox * nz
-                az = ox * ny - oy * nx
-                s0 = bs0[c]
-                s1 = bs1[c]
-                s2 = bs2[c]
-                cx = s1 * az - s2 * ay
-                cy = s2 * ax - s0 * az
-                cz = s0 * ay - s1 * ax
-                sx = s0 - cx
-                sy = s1 - cy
-                sz = s2 - cz
-                ang = 0.5 * dt * (ox * bwx[c] + oy * bwy[c] + oz * bwz[c])
-                tx = ang * ox
-                ty = ang * oy
-                tz = ang * oz
-                cx = sy * tz - sz * ty
-                cy = sz * tx - sx * tz
-                cz = sx * ty - sy * tx
-                sx -= cx
-                sy -= cy
-                sz -= cz
+                sx, sy, sz = rotate_into_plane(bs0[c], bs1[c], bs2[c], ox, oy, oz, nx, ny, nz)
+                sx, sy, sz = twist(sx, sy, sz, ox, oy, oz, 0.5 * dt * (ox * bwx[c] + oy * bwy[c] + oz * bwz[c]))
                 alpha = (ra + rb) * inv
-                qx = bqx[c]
-                qy = bqy[c]
-                qz = bqz[c]
-                rvx = alpha * bvx[c] - (qy * nz - qz * ny)
-                rvy = alpha * bvy[c] - (qz * nx - qx * nz)
-                rvz = alpha * bvz[c] - (qx * ny - qy * nx)
-                rn = rvx * nx + rvy * ny + rvz * nz
-                ksdt = ksk * dt
-                sx -= ksdt * (rvx - rn * nx)
-                sy -= ksdt * (rvy - rn * ny)
-                sz -= ksdt * (rvz - rn * nz)
+                rvx, rvy, rvz = incident_velocity(alpha * bvx[c], alpha * bvy[c], alpha * bvz[c], bqx[c], bqy[c],
+                                                  bqz[c], nx, ny, nz)
+                sx, sy, sz = shear_increment(sx, sy, sz, rvx, rvy, rvz, nx, ny, nz, ksk * dt)
                 fs_cap = fs_max + fn * tan_phi
                 fs2 = sx * sx + sy * sy + sz * sz
                 rare[c] = opened | (fs_cap < 0.0) | (fs2 > fs_cap * fs_cap)

@@ -59,17 +59,23 @@ def _run_one_by_one(sc, step):
                              sc.crack_point, sc.crack_normal, sc.crack_energy, sc.force, sc.pen)
 
 
+def _both_ways(sc, step):
+    """``(start, chunked, one by one)``: the output arrays before, after the chunked kernel, and after
+    ``_law_one`` on every interaction from the same start."""
+    start = _arrays(sc)
+    _run_chunked(sc, step)
+    chunked = _arrays(sc)
+    for k, v in start.items():
+        getattr(sc, k)[...] = v
+    _run_one_by_one(sc, step)
+    return start, chunked, _arrays(sc)
+
+
 @pytest.mark.parametrize("softening", [1.0, 2.5])
 def test_chunked_law_is_bitwise_the_one_interaction_law(softening):
     sc = _stirred_scene(softening)
     state0 = sc.state[: sc.n_act].copy()
-    start = _arrays(sc)
-    _run_chunked(sc, step=11)
-    chunked = _arrays(sc)
-    for k, v in start.items():
-        getattr(sc, k)[...] = v
-    _run_one_by_one(sc, step=11)
-    single = _arrays(sc)
+    start, chunked, single = _both_ways(sc, step=11)
     for k in OUT:
         assert np.array_equal(chunked[k], single[k], equal_nan=True), k
     # every branch was taken: the check above covered both paths
@@ -90,11 +96,6 @@ def test_chunked_law_handles_chunk_and_block_edges():
         sc = _stirred_scene(1.0, seed=n_act)
         n_act = min(n_act, sc.n_act)
         sc.n_act = n_act
-        start = _arrays(sc)
-        _run_chunked(sc, step=2)
-        chunked = _arrays(sc)
-        for k, v in start.items():
-            getattr(sc, k)[...] = v
-        _run_one_by_one(sc, step=2)
+        _, chunked, single = _both_ways(sc, step=2)
         for k in OUT:
-            assert np.array_equal(chunked[k], getattr(sc, k), equal_nan=True), (n_act, k)
+            assert np.array_equal(chunked[k], single[k], equal_nan=True), (n_act, k)
