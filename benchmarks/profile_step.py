@@ -160,8 +160,7 @@ def main(argv=None):
         contact.interaction_forces(m if k_act is None else k_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax,
                                    sc.shear, sc.normal, sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt,
                                    sc.mat, sc.step, sc.n_bonds, sc.broken_mode,
-                                   sc.broken_step, sc.crack_point, sc.crack_normal, sc.crack_energy,
-                                   sc.force, sc.pen)
+                                   sc.broken_step, sc.force, sc.pen)
 
     t_force, _ = median_time(forces, R, restore)
     # same kernel on a working set that fits in L2 (first k interactions and their spheres)

@@ -75,27 +75,29 @@ def unit_rows(v):
         return v / np.linalg.norm(v, axis=1, keepdims=True)
 
 
-def crack_table(broken_mode, broken_step, crack_point, crack_normal, crack_energy, ia, ib, radius, order, dt,
-                strain_of_steps):
-    """The ``cracks`` rows (module docstring) from the scene's per-bond records.
+def crack_table(broken_mode, broken_step, crack_log, ia, ib, radius, order, dt, strain_of_steps):
+    """The ``cracks`` rows (module docstring) from the scene's crack log.
 
-    ia, ib, radius: stored order (the first ``len(broken_mode)`` interaction slots are the bonds);
-    order: input index of each stored sphere; strain_of_steps: steps -> strain [-]."""
+    crack_log: ``Scene.crack_log()``, (bond, point, normal, energy) per rupture; ia, ib, radius: stored
+    order (the first ``len(broken_mode)`` interaction slots are the bonds); order: input index of
+    each stored sphere; strain_of_steps: steps -> strain [-]."""
     nb = len(broken_mode)
-    k = np.flatnonzero(broken_mode != 0)
+    bond, crack_point, crack_normal, crack_energy = crack_log
+    k = bond.astype(np.int64)
     steps = broken_step[k].astype(np.int64)
-    srt = np.lexsort((k, steps))
+    srt = np.lexsort((k, steps))  # the log's own order (a converted checkpoint's too)
     k, steps = k[srt], steps[srt]
+    crack_point, crack_normal, crack_energy = crack_point[srt], crack_normal[srt], crack_energy[srt]
     a, b = ia[:nb][k], ib[:nb][k]
     rmin = np.minimum(radius[a], radius[b])
     return {
         "step": steps,
         "time": steps * float(dt),
         "strain": np.asarray(strain_of_steps(steps), dtype=float),
-        "position": crack_point[k].astype(np.float64),
-        "normal": unit_rows(crack_normal[k]),
+        "position": crack_point.astype(np.float64),
+        "normal": unit_rows(crack_normal),
         "mode": broken_mode[k].astype(np.int8),
-        "energy": crack_energy[k].astype(np.float64),
+        "energy": crack_energy.astype(np.float64),
         "area": np.pi * rmin * rmin,
         "sphere_ids": np.stack([order[a], order[b]], 1).astype(np.int32),
         "bond": k.astype(np.int64),
@@ -292,8 +294,8 @@ def run_records(test):
     from .scenes.base import strain_at_steps
 
     sc, p = test.sc, test.params
-    cr = crack_table(sc.broken_mode, sc.broken_step, sc.crack_point, sc.crack_normal, sc.crack_energy,
-                     sc.ia, sc.ib, sc.radius, sc.order, sc.dt, lambda s: strain_at_steps(s, test.hist))
+    cr = crack_table(sc.broken_mode, sc.broken_step, sc.crack_log(), sc.ia, sc.ib, sc.radius, sc.order, sc.dt,
+                     lambda s: strain_at_steps(s, test.hist))
     events, ev = cluster_events(cr, p["young"], p["density"], sc.dt)
     cr.pop("window_radius")
     cr["event"] = ev

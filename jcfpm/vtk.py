@@ -137,9 +137,11 @@ def crack_fields(test):
     from .scenes.base import strain_at_steps as _strain_at_steps
 
     sc = test.sc
-    k = np.flatnonzero(sc.broken_mode != 0)
+    bond, point, normal, energy = sc.crack_log()  # recorded by the law at rupture (single precision)
+    srt = np.argsort(bond, kind="stable")  # in bond order
+    k = bond[srt].astype(np.int64)
     a, b = sc.ia[k], sc.ib[k]
-    pts = sc.crack_point[k].astype(np.float64)  # recorded by the law at rupture (single precision)
+    pts = point[srt].astype(np.float64)
     rmin = np.minimum(sc.radius[a], sc.radius[b])
     steps = sc.broken_step[k]
     return pts, {
@@ -149,8 +151,8 @@ def crack_fields(test):
         "bond": k.astype(np.int64),
         "sphere_a": sc.order[a].astype(np.int64),
         "sphere_b": sc.order[b].astype(np.int64),
-        "normal": unit_rows(sc.crack_normal[k]),
-        "energy": sc.crack_energy[k].astype(np.float64),
+        "normal": unit_rows(normal[srt]),
+        "energy": energy[srt].astype(np.float64),
         "disc_radius": rmin,
     }
 

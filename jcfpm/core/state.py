@@ -15,8 +15,10 @@ Interactions (capacity m, ``n_act`` used): the arrays the contact law declares
 ``normal`` (m,3) [-], and the last force on b ``force`` (m,3) [N] with the penetration
 ``pen`` [m]).  The first ``n_bonds`` slots are the bonds made at step 0 (pairs within
 ``law.bond_range`` (Ra+Rb), thesis eq. 4.3); they never move, so ``broken_mode`` /
-``broken_step`` (n_bonds,) record each bond's fate, and ``crack_point`` (n_bonds, 3) [m],
-``crack_normal`` (n_bonds, 3) and ``crack_energy`` (n_bonds,) [J] its rupture (written by the law).
+``broken_step`` (n_bonds,) record each bond's fate.  The crack log holds one row per broken bond,
+in the order they broke (step, then bond index): ``crack_bond`` (bond index), ``crack_point`` (3,)
+[m], ``crack_normal`` (3,) [-] and ``crack_energy`` [J] (written by the law), ``n_cracks[0]`` rows
+used; :meth:`Scene.crack_log` gives them.
 """
 from __future__ import annotations
 
@@ -78,15 +80,36 @@ class Scene:
         self._alloc_cracks()
         self.rebuild_csr()
 
-    def _alloc_cracks(self):
-        """Per-bond rupture records the law writes when bond k breaks: contact point (n_bonds, 3) [m],
-        unit normal (n_bonds, 3) [-], elastic energy held (n_bonds,) [J] (NaN / 0 while intact).
+    def _alloc_cracks(self, cap=None):
+        """The crack log the law appends to when a bond breaks (module docstring): room for ``cap`` rows
+        (default: a sixteenth of the bonds, at least 256), grown on demand (:meth:`grow_crack_log`).
         Single precision (7 digits: 3 nm on a 5 cm specimen): outputs only, nothing in the motion reads
-        them, and they are the largest per-bond arrays (28 instead of 56 bytes a bond)."""
-        nb = self.n_bonds
-        self.crack_point = np.full((nb, 3), np.nan, dtype=np.float32)
-        self.crack_normal = np.full((nb, 3), np.nan, dtype=np.float32)
-        self.crack_energy = np.zeros(nb, dtype=np.float32)
+        them.  A log of the broken bonds rather than a record per bond: 32 bytes per crack, against 28
+        bytes per bond kept for every bond."""
+        cap = max(256, self.n_bonds // 16) if cap is None else cap
+        self.n_cracks = np.zeros(1, dtype=np.int64)
+        self.crack_bond = np.zeros(cap, dtype=np.int32)
+        self.crack_point = np.zeros((cap, 3), dtype=np.float32)
+        self.crack_normal = np.zeros((cap, 3), dtype=np.float32)
+        self.crack_energy = np.zeros(cap, dtype=np.float32)
+
+    CRACK_LOG = ("crack_bond", "crack_point", "crack_normal", "crack_energy")
+
+    def grow_crack_log(self, need):
+        """Room for at least ``need`` rows in the crack log (rows kept)."""
+        cap = max(int(need), 2 * len(self.crack_bond))
+        m = int(self.n_cracks[0])
+        for name in self.CRACK_LOG:
+            old = getattr(self, name)
+            new = np.zeros((cap,) + old.shape[1:], dtype=old.dtype)
+            new[:m] = old[:m]
+            setattr(self, name, new)
+
+    def crack_log(self):
+        """The rows of the crack log used so far: ``(bond (m,) int32, point (m,3) [m], normal (m,3) [-],
+        energy (m,) [J])``, single precision, in the order the bonds broke (views, not copies)."""
+        m = int(self.n_cracks[0])
+        return tuple(getattr(self, name)[:m] for name in self.CRACK_LOG)
 
     def _alloc(self, cap):
         unused = set(getattr(self.law, "unused_arrays", lambda p: ())(self.params))
@@ -191,8 +214,10 @@ class Scene:
         law = self.law
         self._ensure_neighbour_list()
         left = n_steps
+        resume = False
         while left > 0:
-            done, code, n_act = law.advance(self, left, damping)
+            done, code, n_act = law.advance(self, left, damping, resume)
+            resume = False
             self.n_act = n_act
             self.step += done
             left -= done
@@ -201,6 +226,9 @@ class Scene:
             elif code == law.REBUILD:
                 self.rebuild_candidates(self.margin)
                 self.n_rebuild += 1
+            elif code == law.GROW_CRACKS:  # the law has run on this step; its cracks, then the rest of it
+                law.record_step_cracks(self, self.step)
+                resume = True
 
     def compute_forces(self, step=0):
         """Evaluate the contact law and sphere forces ``f``, torques ``t`` at the current
@@ -239,6 +267,15 @@ class Scene:
                 setattr(self, k, int(v) if isinstance(v, (np.integer, int)) else float(v))
         if "crack_point" not in arrays:  # a checkpoint written before the rupture records
             self._alloc_cracks()
+        elif "crack_bond" not in arrays:  # per-bond records (before the crack log): the broken bonds' rows
+            per_bond = {name: arrays[name] for name in ("crack_point", "crack_normal", "crack_energy")}
+            k = np.flatnonzero(self.broken_mode != 0)
+            k = k[np.lexsort((k, self.broken_step[k]))]
+            self._alloc_cracks(max(256, self.n_bonds // 16, 2 * len(k)))
+            self.n_cracks[0] = len(k)
+            self.crack_bond[: len(k)] = k
+            for name, v in per_bond.items():
+                getattr(self, name)[: len(k)] = v[k]
         if "wall_normal" not in arrays:  # a checkpoint written before the walls
             walls.no_walls(self)
         return self

@@ -135,21 +135,58 @@ def _zero(force, pen_out, k):
 
 
 @njit(**JIT_FLAGS)
-def _record_crack(k, pos, a, ra, pen, nx, ny, nz, energy, crack_point, crack_normal, crack_energy):
-    """Write the rupture record of bond k (contact point, normal, energy) into its own slots."""
-    lever = ra - 0.5 * pen
-    crack_point[k, 0] = pos[a, 0] + lever * nx
-    crack_point[k, 1] = pos[a, 1] + lever * ny
-    crack_point[k, 2] = pos[a, 2] + lever * nz
-    crack_normal[k, 0] = nx
-    crack_normal[k, 1] = ny
-    crack_normal[k, 2] = nz
-    crack_energy[k] = energy
+def record_cracks(step, n_bonds, broken_step, ia, ib, init_d, shear, pos, radius, mat, n_cracks, crack_bond,
+                  crack_point, crack_normal, crack_energy):
+    """Append the rupture record of every bond that broke at ``step`` to the crack log, in bond order.
+
+    Run after :func:`interaction_forces` and before the spheres move, so it sees the positions the law
+    saw: the contact point ``xa + (Ra - pen/2) n`` [m] (Yade's ScGeom contact point), the unit normal
+    ``n`` (a to b) and the elastic energy the bond held, ``1/2 kn D^2 + 1/2 |Fs|^2 / ks`` [J] (D at
+    rupture; ``Fs`` the stored shear force of a tensile rupture, the force capped at the Mohr-Coulomb
+    limit of a shear rupture: the law leaves either in ``shear``).  Log rows ``n_cracks..``:
+    ``crack_bond`` (bond index), ``crack_point``, ``crack_normal``, ``crack_energy``.  Returns the new
+    row count, or ``-(rows needed)`` without writing anything when the log is too short."""
+    young, poisson = mat[0], mat[1]
+    need = n_cracks
+    for k in range(n_bonds):
+        need += broken_step[k] == step
+    if need > crack_bond.shape[0]:
+        return -need
+    r = n_cracks
+    for k in range(n_bonds):
+        if broken_step[k] != step:
+            continue
+        a = ia[k]
+        b = ib[k]
+        ra = radius[a]
+        dx = pos[b, 0] - pos[a, 0]
+        dy = pos[b, 1] - pos[a, 1]
+        dz = pos[b, 2] - pos[a, 2]
+        dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+        inv = 1.0 / dist
+        nx = dx * inv
+        ny = dy * inv
+        nz = dz * inv
+        pen = ra + radius[b] - dist
+        d = pen - init_d[k]
+        knk, ksk = pair_stiffness(ra, radius[b], young, poisson)
+        lever = ra - 0.5 * pen
+        crack_bond[r] = k
+        crack_point[r, 0] = pos[a, 0] + lever * nx
+        crack_point[r, 1] = pos[a, 1] + lever * ny
+        crack_point[r, 2] = pos[a, 2] + lever * nz
+        crack_normal[r, 0] = nx
+        crack_normal[r, 1] = ny
+        crack_normal[r, 2] = nz
+        crack_energy[r] = 0.5 * knk * d * d + 0.5 * (shear[k, 0] * shear[k, 0] + shear[k, 1] * shear[k, 1]
+                                                     + shear[k, 2] * shear[k, 2]) / ksk
+        r += 1
+    return r
 
 
 @njit(**JIT_FLAGS)
 def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt, mat, step, n_bonds,
-             broken_mode, broken_step, crack_point, crack_normal, crack_energy, force, pen_out):
+             broken_mode, broken_step, force, pen_out):
     """The law on interaction ``k``, every branch of it (arguments as :func:`interaction_forces`).
 
     The reference form of the law: :func:`interaction_forces` evaluates the common case of
@@ -186,12 +223,9 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
     # opened past its rupture opening (eq. 3.10)
     if (d < 0.0) & ((st != BONDED) | ((fn_max > 0.0) & (-d > d_rupture))):
         state[k] = DEAD
-        if bonded and k < n_bonds:
+        if bonded and k < n_bonds:  # its record: record_cracks, from the shear force left in place
             broken_mode[k] = MODE_TENSILE
             broken_step[k] = step
-            _record_crack(k, pos, a, ra, pen, nx, ny, nz, 0.5 * knk * d * d
-                          + 0.5 * (shear[k, 0] ** 2 + shear[k, 1] ** 2 + shear[k, 2] ** 2) / ksk,
-                          crack_point, crack_normal, crack_energy)
         _zero(force, pen_out, k)
         return
     fn = knk * d
@@ -240,14 +274,14 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
             sy = 0.0
             sz = 0.0
         if st == BONDED:
-            if k < n_bonds:
+            if k < n_bonds:  # its record: record_cracks, from the capped shear force stored below
                 broken_mode[k] = MODE_SHEAR
                 broken_step[k] = step
-                _record_crack(k, pos, a, ra, pen, nx, ny, nz,
-                              0.5 * knk * d * d + 0.5 * (sx * sx + sy * sy + sz * sz) / ksk,
-                              crack_point, crack_normal, crack_energy)
             if d < 0.0:
                 state[k] = DEAD
+                shear[k, 0] = sx
+                shear[k, 1] = sy
+                shear[k, 2] = sz
                 _zero(force, pen_out, k)
                 return
             state[k] = sheared
@@ -275,8 +309,7 @@ BLOCK_CHUNKS = 32
 
 @njit(**PAR_FLAGS)
 def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
-                       radius, dt, mat, step, n_bonds, broken_mode, broken_step, crack_point, crack_normal,
-                       crack_energy, force, pen_out):
+                       radius, dt, mat, step, n_bonds, broken_mode, broken_step, force, pen_out):
     """Evaluate the JCFPM law on interactions ``0..n_act-1`` (one step).
 
     One material: ``kn``, ``ks`` (eq. 4.4-4.5), ``fn_max = t A``, ``fs_max = c A`` and
@@ -285,13 +318,10 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     by memory traffic.  Updates each interaction's own state (``state``, ``shear``
     (m,3) [N], ``normal`` (m,3), ``dmax`` [m], breakage records of bonds
     ``k < n_bonds``) and writes its force on b, ``force`` (m,3) [N], and the
-    penetration ``pen_out`` [m] (lever arm of sphere i: ``R_i - pen/2``).  When bond
-    ``k < n_bonds`` breaks it also records, in its own slot, the contact point
-    ``crack_point[k]`` [m] (Yade's ScGeom contact point ``xa + (Ra - pen/2) n``), the
-    normal ``crack_normal[k]`` (unit, a to b) and ``crack_energy[k]`` [J], the elastic
-    energy it held, ``1/2 kn D^2 + 1/2 |Fs|^2 / ks`` (D at rupture; Fs the stored shear
-    force for a tensile rupture, the shear force capped at the Mohr-Coulomb limit for a
-    shear rupture); these writes only read values the force computation has made.  Each
+    penetration ``pen_out`` [m] (lever arm of sphere i: ``R_i - pen/2``).  A bond ``k < n_bonds``
+    that breaks gets ``broken_mode[k]`` and ``broken_step[k] = step``; its record (contact point,
+    normal, energy) is :func:`record_cracks`' to write, from what this leaves in ``shear``.  Returns
+    the number of bonds broken.  Each
     iteration touches only its own interaction: no shared writes, so the result does
     not depend on thread scheduling.  ``mat``: :func:`material`.
 
@@ -307,7 +337,9 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     young, poisson, t_strength, cohesion, tan_b, tan_c, zeta, keep_phi_b = mat
     per_block = BLOCK_CHUNKS * CHUNK
     n_blocks = (n_act + per_block - 1) // per_block
+    broken = np.zeros(n_blocks, dtype=np.int64)  # bonds broken per block
     for blk in prange(n_blocks):
+        n_broken = 0
         buf = np.empty((_ROWS, CHUNK))
         bdx = buf[_DX]
         bdy = buf[_DY]
@@ -439,8 +471,9 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 k = idx[c]
                 if rare[c] != 0:
                     _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt,
-                             mat, step, n_bonds, broken_mode, broken_step, crack_point, crack_normal,
-                             crack_energy, force, pen_out)
+                             mat, step, n_bonds, broken_mode, broken_step, force, pen_out)
+                    if k < n_bonds and broken_step[k] == step:
+                        n_broken += 1
                     continue
                 shear[k, 0] = bsx[c]
                 shear[k, 1] = bsy[c]
@@ -452,6 +485,8 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 force[k, 1] = bfy[c]
                 force[k, 2] = bfz[c]
                 pen_out[k] = bpen[c]
+        broken[blk] = n_broken
+    return broken.sum()
 
 
 @njit(**PAR_FLAGS)
@@ -526,37 +561,49 @@ def append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
 DONE = 0
 REBUILD = 1
 GROW = 2
+GROW_CRACKS = 3
 
 
 @njit(**JIT_FLAGS)
-def run_steps(n_steps, step0, n_act, n_bonds, n_csr,
+def run_steps(n_steps, step0, resume, n_act, n_bonds, n_csr,
               ia, ib, state, init_d, dmax, shear, normal, force, pen,
-              broken_mode, broken_step, crack_point, crack_normal, crack_energy, ptr, ent, cand_a, cand_b, cand_link, flag,
+              broken_mode, broken_step, cracks, ptr, ent, cand_a, cand_b, cand_link, flag,
               pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref, disp2,
               dt, damping, mat, rebuild_disp2, walls):
     """Advance ``n_steps`` steps from step number ``step0`` without returning to Python.
 
-    One step, in Yade's engine order: detect new contacts -> law on every interaction ->
-    sum forces on spheres (core reduction) -> rigid walls' contacts, if the scene has walls
-    (``walls``: :func:`jcfpm.core.walls.kernel_args`) -> leapfrog with damping and the scene's
-    boundary (core integrator).  Returns ``(steps_done, code, n_act)``: ``DONE`` when the
-    steps are done, ``REBUILD`` when a sphere (or a wall) has moved more than half the Verlet
-    margin since the last neighbour-list build (after finishing that step), ``GROW`` when the
-    interaction arrays are full (before the step, which is then redone).
+    One step, in Yade's engine order: detect new contacts -> law on every interaction (and the
+    records of the bonds it broke into the crack log ``cracks`` = ``(n_cracks (1,) int64, bond,
+    point, normal, energy)``, :func:`record_cracks`) -> sum forces on spheres (core reduction) ->
+    rigid walls' contacts, if the scene has walls (``walls``: :func:`jcfpm.core.walls.kernel_args`)
+    -> leapfrog with damping and the scene's boundary (core integrator).  Returns
+    ``(steps_done, code, n_act)``: ``DONE`` when the steps are done, ``REBUILD`` when a sphere (or a
+    wall) has moved more than half the Verlet margin since the last neighbour-list build (after
+    finishing that step), ``GROW`` when the interaction arrays are full (before the step, which is
+    then redone), ``GROW_CRACKS`` when the crack log is full (after the law, before its records:
+    the caller grows the log, records the step's cracks and calls again with ``resume`` set, which
+    takes the first step up after the law).
     """
     n = pos.shape[0]
     has_walls = walls[0].shape[0] > 0
+    n_cracks, crack_bond, crack_point, crack_normal, crack_energy = cracks
     for s in range(n_steps):
-        n_new = mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag)
-        if n_new > 0:
-            r = append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
-                                    init_d, dmax, shear, normal, pos, radius)
-            if r < 0:
-                return s, GROW, n_act
-            n_act = r
-        interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
-                           radius, dt, mat, step0 + s, n_bonds, broken_mode, broken_step, crack_point,
-                           crack_normal, crack_energy, force, pen)
+        if not (resume and s == 0):
+            n_new = mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag)
+            if n_new > 0:
+                r = append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
+                                        init_d, dmax, shear, normal, pos, radius)
+                if r < 0:
+                    return s, GROW, n_act
+                n_act = r
+            n_broken = interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
+                                          radius, dt, mat, step0 + s, n_bonds, broken_mode, broken_step, force, pen)
+            if n_broken > 0:
+                r = record_cracks(step0 + s, n_bonds, broken_step, ia, ib, init_d, shear, pos, radius, mat,
+                                  n_cracks[0], crack_bond, crack_point, crack_normal, crack_energy)
+                if r < 0:
+                    return s, GROW_CRACKS, n_act
+                n_cracks[0] = r
         gather_forces(n, ptr, ent, force, normal, pen, radius, f, t)
         if n_act > n_csr:
             add_tail_forces(n_csr, n_act, ia, ib, force, normal, pen, radius, f, t)
@@ -607,12 +654,27 @@ def make_bonds(sc, pairs):
         sc.normal[s:e] = dvec / dist[:, None]
 
 
-def advance(sc, n_steps, damping):
+def _cracks(sc):
+    return (sc.n_cracks, sc.crack_bond, sc.crack_point, sc.crack_normal, sc.crack_energy)
+
+
+def record_step_cracks(sc, step):
+    """Records of the bonds broken at ``step`` into the crack log of ``sc`` (grown as needed)."""
+    while True:
+        r = record_cracks(step, sc.n_bonds, sc.broken_step, sc.ia, sc.ib, sc.init_d, sc.shear, sc.pos,
+                          sc.radius, sc.mat, int(sc.n_cracks[0]), sc.crack_bond, sc.crack_point, sc.crack_normal,
+                          sc.crack_energy)
+        if r >= 0:
+            sc.n_cracks[0] = r
+            return
+        sc.grow_crack_log(-r)
+
+
+def advance(sc, n_steps, damping, resume=False):
     """One call of :func:`run_steps` on scene ``sc``: ``(steps_done, code, n_act)``."""
-    return run_steps(n_steps, sc.step, sc.n_act, sc.n_bonds, sc.n_csr,
+    return run_steps(n_steps, sc.step, resume, sc.n_act, sc.n_bonds, sc.n_csr,
                      sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
-                     sc.force, sc.pen, sc.broken_mode, sc.broken_step, sc.crack_point, sc.crack_normal,
-                     sc.crack_energy, sc.ptr, sc.ent,
+                     sc.force, sc.pen, sc.broken_mode, sc.broken_step, _cracks(sc), sc.ptr, sc.ent,
                      sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
                      sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia,
                      sc.fixed, sc.f_ext, sc.has_ext, sc.f, sc.t, sc.pos_ref, sc.disp2,
@@ -620,13 +682,14 @@ def advance(sc, n_steps, damping):
 
 
 def compute_forces(sc, step=0):
-    """The law on every interaction of ``sc`` and the sphere sums ``f``, ``t`` (with the walls'
-    contacts, the walls where they stand at ``step``), without moving anything (updates the
-    interactions' own state)."""
-    interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
-                       sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
-                       sc.broken_mode, sc.broken_step, sc.crack_point, sc.crack_normal, sc.crack_energy,
-                       sc.force, sc.pen)
+    """The law on every interaction of ``sc`` (with the records of the bonds it breaks, at ``step``)
+    and the sphere sums ``f``, ``t`` (with the walls' contacts, the walls where they stand at
+    ``step``), without moving anything (updates the interactions' own state)."""
+    n_broken = interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
+                                  sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
+                                  sc.broken_mode, sc.broken_step, sc.force, sc.pen)
+    if n_broken:
+        record_step_cracks(sc, step)
     gather_forces(sc.n, sc.ptr, sc.ent, sc.force, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
     if sc.n_act > sc.n_csr:
         add_tail_forces(sc.n_csr, sc.n_act, sc.ia, sc.ib, sc.force, sc.normal, sc.pen, sc.radius, sc.f, sc.t)

@@ -24,6 +24,7 @@ def test_unused_arrays_stay_empty_and_grow_and_compact_skip_them():
     sc = _scene()
     assert sc.dmax.shape == (0,) and sc.f_ext.shape == (0, 3)  # no softening, no external forces
     assert sc.crack_point.dtype == np.float32 and sc.crack_energy.dtype == np.float32
+    assert len(sc.crack_bond) < sc.n_bonds  # a log of the cracks, not a record per bond
     sc.grow(len(sc.ia) + 10)
     sc.compact()
     assert sc.dmax.shape == (0,) and len(sc.shear) == len(sc.ia)

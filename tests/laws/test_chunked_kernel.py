@@ -16,8 +16,8 @@ from jcfpm.laws import jcfpm as contact
 from jcfpm.params import validate_params
 
 PACK = Path(__file__).resolve().parents[1] / "data" / "yade" / "pack_small_r1.0mm.txt"
-OUT = ("state", "dmax", "shear", "normal", "force", "pen", "broken_mode", "broken_step", "crack_point",
-       "crack_normal", "crack_energy")
+OUT = ("state", "dmax", "shear", "normal", "force", "pen", "broken_mode", "broken_step", "crack_bond", "crack_point",
+       "crack_normal", "crack_energy", "n_cracks")
 
 
 def _stirred_scene(softening, seed=3):
@@ -38,6 +38,7 @@ def _stirred_scene(softening, seed=3):
     sc.state[:m][(u >= 0.3) & (u < 0.4)] = contact.SHEARED
     if len(sc.dmax):  # kept only with softening (laws.jcfpm.unused_arrays)
         sc.dmax[:m] = rng.uniform(0.0, 1e-6, m)
+    sc.grow_crack_log(sc.n_bonds)  # room for every crack: the arrays compared keep their shapes
     return sc
 
 
@@ -46,9 +47,11 @@ def _arrays(sc):
 
 
 def _run_chunked(sc, step):
-    contact.interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal, sc.pos,
-                               sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds, sc.broken_mode,
-                               sc.broken_step, sc.crack_point, sc.crack_normal, sc.crack_energy, sc.force, sc.pen)
+    n = contact.interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
+                                   sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
+                                   sc.broken_mode, sc.broken_step, sc.force, sc.pen)
+    assert n == np.count_nonzero(sc.broken_step == step)  # the count it returns: every bond it broke
+    contact.record_step_cracks(sc, step)
 
 
 def _run_one_by_one(sc, step):
@@ -56,7 +59,8 @@ def _run_one_by_one(sc, step):
         if sc.state[k] != contact.DEAD:
             contact._law_one(k, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal, sc.pos, sc.vel,
                              sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds, sc.broken_mode, sc.broken_step,
-                             sc.crack_point, sc.crack_normal, sc.crack_energy, sc.force, sc.pen)
+                             sc.force, sc.pen)
+    contact.record_step_cracks(sc, step)
 
 
 def _both_ways(sc, step):
@@ -99,3 +103,24 @@ def test_chunked_law_handles_chunk_and_block_edges():
         _, chunked, single = _both_ways(sc, step=2)
         for k in OUT:
             assert np.array_equal(chunked[k], single[k], equal_nan=True), (n_act, k)
+
+
+def test_a_full_crack_log_grows_mid_step_and_changes_nothing():
+    """A crack log one row long fills at the first rupture: the step stops after the law, the log grows,
+    the step's records are written and the step resumes; every array ends as with room to spare."""
+    runs = []
+    for cap in (1, None):
+        sc = _stirred_scene(1.0, seed=5)
+        sc._alloc_cracks(cap)
+        sc.prepare(0.1 * float(sc.radius.min()))
+        sc.advance(30)
+        runs.append(sc)
+    small, big = runs
+    assert len(small.crack_bond) > 1 and small.n_cracks[0] > 50  # it grew, and many bonds broke
+    for k in ("pos", "vel", "angvel", "state", "shear", "broken_mode", "broken_step"):
+        assert np.array_equal(getattr(small, k), getattr(big, k)), k
+    for a, b in zip(small.crack_log(), big.crack_log()):
+        assert np.array_equal(a, b)
+    bond, _, _, energy = small.crack_log()
+    assert np.array_equal(np.sort(bond), np.flatnonzero(small.broken_mode))  # one row per broken bond
+    assert np.all(energy > 0)

@@ -213,21 +213,25 @@ def test_rupture_records_contact_point_normal_and_energy():
     area = math.pi * R ** 2
     kn, ks = sc.kn[0], sc.ks[0]
     d_t = t * area / kn
-    assert np.all(np.isnan(sc.crack_point)) and sc.crack_energy[0] == 0.0
+    assert sc.n_cracks[0] == 0
+    sc.compute_forces(step=4)  # intact: nothing logged
+    assert sc.n_cracks[0] == 0
     sc.pos[1] = [2 * R + d_t * (1 + 1e-9), 0.0, 0.0]
     sc.compute_forces(step=5)
-    assert sc.broken_mode[0] == contact.MODE_TENSILE
-    assert sc.crack_energy[0] == pytest.approx((t * area) ** 2 / (2 * kn), rel=1e-6)
-    np.testing.assert_allclose(sc.crack_normal[0], [1.0, 0.0, 0.0], atol=1e-15)
+    assert sc.broken_mode[0] == contact.MODE_TENSILE and sc.broken_step[0] == 5
+    bond, point, normal, energy = sc.crack_log()
+    assert list(bond) == [0]
+    assert energy[0] == pytest.approx((t * area) ** 2 / (2 * kn), rel=1e-6)
+    np.testing.assert_allclose(normal[0], [1.0, 0.0, 0.0], atol=1e-15)
     # Yade's contact point: xa + (Ra - pen/2) n, the middle of the gap
-    np.testing.assert_allclose(sc.crack_point[0], [R + 0.5 * d_t * (1 + 1e-9), 0.0, 0.0], rtol=1e-6)
+    np.testing.assert_allclose(point[0], [R + 0.5 * d_t * (1 + 1e-9), 0.0, 0.0], rtol=1e-6)
     # ... with the stored shear force added: + |Fs|^2 / (2 ks)
     sc = pair(2 * R)
     sc.pos[1] = [2 * R + d_t * (1 + 1e-9), 0.0, 0.0]
     sc.shear[0] = [0.0, 0.1 * t * area, 0.0]
     sc.compute_forces()
-    assert sc.crack_energy[0] == pytest.approx((t * area) ** 2 / (2 * kn) + (0.1 * t * area) ** 2 / (2 * ks),
-                                               rel=1e-6)
+    assert sc.crack_log()[3][0] == pytest.approx((t * area) ** 2 / (2 * kn) + (0.1 * t * area) ** 2 / (2 * ks),
+                                                 rel=1e-6)
     # shear: normal part plus the shear force capped at the Mohr-Coulomb limit
     p = validate_params({})
     sc, fn = _compressed_pair_with_shear(0.0)
@@ -235,9 +239,11 @@ def test_rupture_records_contact_point_normal_and_energy():
     sc.shear[0] = [0.0, cap * (1 + 1e-9), 0.0]
     sc.compute_forces(step=3)
     assert sc.broken_mode[0] == contact.MODE_SHEAR
-    assert sc.crack_energy[0] == pytest.approx(0.5 * fn ** 2 / kn + 0.5 * cap ** 2 / ks, rel=1e-6)
-    np.testing.assert_allclose(sc.crack_normal[0], [1.0, 0.0, 0.0], atol=1e-15)
-    assert sc.crack_point[0, 0] == pytest.approx(R - 0.5e-6, rel=1e-6)  # middle of the 1 µm overlap
+    bond, point, normal, energy = sc.crack_log()
+    assert list(bond) == [0]
+    assert energy[0] == pytest.approx(0.5 * fn ** 2 / kn + 0.5 * cap ** 2 / ks, rel=1e-6)
+    np.testing.assert_allclose(normal[0], [1.0, 0.0, 0.0], atol=1e-15)
+    assert point[0, 0] == pytest.approx(R - 0.5e-6, rel=1e-6)  # middle of the 1 µm overlap
 
 
 def test_events_account_for_every_crack_and_cluster_by_yade_windows():
