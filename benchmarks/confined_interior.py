@@ -40,7 +40,7 @@ def sums(test, centre, r_out, height):
     a, b = sc.ia[live], sc.ib[live]
     x = sc.pos
     branch = x[b] - x[a]
-    f = sc.force[live]
+    f = sc.contact_force(live)
     cp = x[a] + (sc.radius[a] - 0.5 * sc.pen[live])[:, None] * sc.normal[live]
     d = cp - centre
     rho = np.hypot(d[:, 0], d[:, 1])

@@ -32,9 +32,9 @@ DEFAULT_PACK = ROOT.parent / "shared" / "reference" / "yade" / "pack_random_r1.2
 
 #: bytes per interaction that interaction_forces streams from / to memory (float64 = 8 B):
 #: reads ia, ib (int32), state (int8), init_d, shear (3), normal (3); writes shear (3),
-#: normal (3), force (3), pen; writes also read the line first (write-allocate) unless
-#: already read (shear, normal are read anyway: counted once more for force and pen).
-FORCE_BYTES = dict(read=4 + 4 + 1 + 8 + 24 + 24, write=24 + 24 + 24 + 8, write_allocate=24 + 8)
+#: normal (3), fn, pen; writes also read the line first (write-allocate) unless
+#: already read (shear, normal are read anyway: counted once more for fn and pen).
+FORCE_BYTES = dict(read=4 + 4 + 1 + 8 + 24 + 24, write=24 + 24 + 8 + 8, write_allocate=8 + 8)
 #: sphere data per interaction end (pos, vel, angvel, radius): 80 B, mostly cache hits
 #: because spheres are stored in cell order; the lower bound is 80 B per sphere per step.
 SPHERE_BYTES = 24 * 3 + 8
@@ -160,7 +160,7 @@ def main(argv=None):
         contact.interaction_forces(m if k_act is None else k_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax,
                                    sc.shear, sc.normal, sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt,
                                    sc.mat, sc.step, sc.n_bonds, sc.broken_mode,
-                                   sc.broken_step, sc.force, sc.pen)
+                                   sc.broken_step, sc.fn, sc.pen)
 
     t_force, _ = median_time(forces, R, restore)
     # same kernel on a working set that fits in L2 (first k interactions and their spheres)
@@ -176,9 +176,9 @@ def main(argv=None):
     t_force_small -= t_launch
     restore()
     forces()
-    t_gather, _ = median_time(lambda: gather_forces(n, sc.ptr, sc.ent, sc.force, sc.normal, sc.pen, sc.radius,
+    t_gather, _ = median_time(lambda: gather_forces(n, sc.ptr, sc.ent, sc.fn, sc.shear, sc.normal, sc.pen, sc.radius,
                                                     sc.f, sc.t), R)
-    sphere = {k: getattr(sc, k) for k in ("pos", "vel", "angvel", "pos_ref", "disp2")}
+    sphere = {k: getattr(sc, k) for k in ("pos", "vel", "angvel", "pos_ref")}
     sphere_saved = {k: v.copy() for k, v in sphere.items()}
 
     def restore_sph():
@@ -186,7 +186,7 @@ def main(argv=None):
             sphere[k][...] = v
     t_leap, _ = median_time(lambda: leapfrog(n, sc.f, sc.t, sc.pos, sc.vel, sc.angvel, sc.mass, sc.inertia,
                                              sc.fixed, sc.f_ext, sc.has_ext, sc.dt, p["damping"], sc.pos_ref,
-                                             sc.disp2), R, restore_sph)
+                                             ), R, restore_sph)
     restore_sph()
     t_mark, _ = median_time(lambda: contact.mark_new_contacts(sc.cand_a, sc.cand_b, sc.cand_link, sc.state,
                                                               sc.pos, sc.radius, sc.flag), R)
@@ -211,8 +211,8 @@ def main(argv=None):
     bw = bandwidth()
     bytes_int = FORCE_BYTES["read"] + FORCE_BYTES["write"] + FORCE_BYTES["write_allocate"]
     bytes_int_sph = bytes_int + SPHERE_BYTES * n / live
-    gather_bytes = (2 * (4 + 24 + 24 + 8) * m + n * (8 + 8 + 48 + 48)) / n  # per sphere
-    leap_bytes = 48 + 2 * (24 * 3) + 8 + 8 + 1 + 24 + 8 + 8  # f,t; pos,vel,angvel r/w; m, I, fixed, pos_ref, disp2 (+WA)
+    gather_bytes = (2 * (4 + 8 + 24 + 24 + 8) * m + n * (8 + 8 + 48 + 48)) / n  # per sphere
+    leap_bytes = 48 + 2 * (24 * 3) + 8 + 8 + 1 + 24  # f,t; pos,vel,angvel r/w; m, I, fixed, pos_ref
     res = dict(
         machine=dict(platform=platform.platform(), processor=platform.processor(), cpus=os.cpu_count(),
                      load_average_1min=os.getloadavg()[0], numba=numba.__version__,

@@ -68,8 +68,10 @@ def link_candidates(cand_a, cand_b, ptr, ent, ia, ib, state):
 
 
 @njit(**PAR_FLAGS)
-def gather_forces(n, ptr, ent, force, normal, pen, radius, f_out, t_out):
-    """Sum interaction forces and torques onto spheres (fixed order, see module doc)."""
+def gather_forces(n, ptr, ent, fn, shear, normal, pen, radius, f_out, t_out):
+    """Sum interaction forces and torques onto spheres (fixed order, see module doc).  The force of
+    interaction k on its sphere b is ``fn[k] normal[k] + shear[k]`` (normal and tangential parts, as
+    the law leaves them; 0 on an erased slot), on a its opposite."""
     for i in prange(n):
         fx = 0.0
         fy = 0.0
@@ -80,33 +82,26 @@ def gather_forces(n, ptr, ent, force, normal, pen, radius, f_out, t_out):
         ri = radius[i]
         for e in range(ptr[i], ptr[i + 1]):
             k = ent[e]
-            if k >= 0:
-                gx = -force[k, 0]
-                gy = -force[k, 1]
-                gz = -force[k, 2]
-                arm = ri - 0.5 * pen[k]
-                # torque = arm n x (-f); here g = -f
-                nx = normal[k, 0]
-                ny = normal[k, 1]
-                nz = normal[k, 2]
-                tx += arm * (ny * gz - nz * gy)
-                ty += arm * (nz * gx - nx * gz)
-                tz += arm * (nx * gy - ny * gx)
+            side_a = k >= 0
+            if not side_a:
+                k = -k - 1
+            nx = normal[k, 0]
+            ny = normal[k, 1]
+            nz = normal[k, 2]
+            fk = fn[k]
+            gx = -(fk * nx + shear[k, 0])
+            gy = -(fk * ny + shear[k, 1])
+            gz = -(fk * nz + shear[k, 2])
+            arm = ri - 0.5 * pen[k]
+            # torque = arm n x (-f); here g = -f
+            tx += arm * (ny * gz - nz * gy)
+            ty += arm * (nz * gx - nx * gz)
+            tz += arm * (nx * gy - ny * gx)
+            if side_a:
                 fx += gx
                 fy += gy
                 fz += gz
             else:
-                k = -k - 1
-                gx = -force[k, 0]
-                gy = -force[k, 1]
-                gz = -force[k, 2]
-                arm = ri - 0.5 * pen[k]
-                nx = normal[k, 0]
-                ny = normal[k, 1]
-                nz = normal[k, 2]
-                tx += arm * (ny * gz - nz * gy)
-                ty += arm * (nz * gx - nx * gz)
-                tz += arm * (nx * gy - ny * gx)
                 fx -= gx
                 fy -= gy
                 fz -= gz
@@ -119,17 +114,17 @@ def gather_forces(n, ptr, ent, force, normal, pen, radius, f_out, t_out):
 
 
 @njit(**JIT_FLAGS)
-def add_tail_forces(n_csr, n_act, ia, ib, force, normal, pen, radius, f_out, t_out):
+def add_tail_forces(n_csr, n_act, ia, ib, fn, shear, normal, pen, radius, f_out, t_out):
     """Add interactions n_csr..n_act-1 (not yet in the CSR), serially in index order."""
     for k in range(n_csr, n_act):
         a = ia[k]
         b = ib[k]
-        gx = -force[k, 0]
-        gy = -force[k, 1]
-        gz = -force[k, 2]
         nx = normal[k, 0]
         ny = normal[k, 1]
         nz = normal[k, 2]
+        gx = -(fn[k] * nx + shear[k, 0])
+        gy = -(fn[k] * ny + shear[k, 1])
+        gz = -(fn[k] * nz + shear[k, 2])
         cx = ny * gz - nz * gy
         cy = nz * gx - nx * gz
         cz = nx * gy - ny * gx
@@ -165,9 +160,9 @@ SPHERE_BLOCK = 2048
 
 
 @njit(**PAR_FLAGS)
-def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref, disp2):
-    """One leapfrog step of every sphere; ``disp2[i]`` = squared displacement since
-    ``pos_ref``.  Returns the largest ``disp2``.
+def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref):
+    """One leapfrog step of every sphere.  Returns the largest squared displacement since ``pos_ref``
+    [m^2] (each block's in a scratch row of its own, not an array kept per sphere).
 
     Branch-free over the spheres of a block, on flat views of the (n, 3) arrays, so that LLVM
     vectorises it (a blocked degree of freedom keeps its velocity by a select); the largest
@@ -197,7 +192,7 @@ def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt
         eb = fe[3 * i0:3 * i1] if has_ext else fe[:0]
         mb = mass[i0:i1]
         ib = inertia[i0:i1]
-        db = disp2[i0:i1]
+        db = np.empty(i1 - i0)
         for i in range(i1 - i0):
             m = mb[i]
             ii = ib[i]

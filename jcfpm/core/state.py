@@ -12,8 +12,8 @@ set velocity (``wall_*`` arrays, empty without walls: :mod:`jcfpm.core.walls`).
 
 Interactions (capacity m, ``n_act`` used): the arrays the contact law declares
 (``law.INTER_ARRAYS``; every law has the pair ``ia < ib`` (int32), ``state`` (0 erased),
-``normal`` (m,3) [-], and the last force on b ``force`` (m,3) [N] with the penetration
-``pen`` [m]).  The first ``n_bonds`` slots are the bonds made at step 0 (pairs within
+``normal`` (m,3) [-], and the last force on b in its normal and tangential parts, ``fn`` [N] (along
+``normal``) and ``shear`` (m,3) [N], with the penetration ``pen`` [m]: :meth:`Scene.contact_force`).  The first ``n_bonds`` slots are the bonds made at step 0 (pairs within
 ``law.bond_range`` (Ra+Rb), thesis eq. 4.3); they never move, so ``broken_mode`` /
 ``broken_step`` (n_bonds,) record each bond's fate.  The crack log holds one row per broken bond,
 in the order they broke (step, then bond index): ``crack_bond`` (bond index), ``crack_point`` (3,)
@@ -134,6 +134,12 @@ class Scene:
         ra, rb = self.radius[self.ia[: self.n_act]], self.radius[self.ib[: self.n_act]]
         return self.law.pair_stiffness(ra, rb, self.params["young"], self.params["poisson"])[1]
 
+    def contact_force(self, k=None):
+        """Force on sphere b of interactions ``k`` (default: slots ``0..n_act-1``) [N], (len, 3):
+        ``fn normal + shear``, as the reduction sums it (0 on an erased slot)."""
+        k = slice(0, self.n_act) if k is None else k
+        return self.fn[k][:, None] * self.normal[k] + self.shear[k]
+
     def grow(self, need):
         """Enlarge the interaction capacity to at least ``need`` slots."""
         cap = max(need, int(1.5 * len(self.ia)))
@@ -180,11 +186,10 @@ class Scene:
             np.copyto(self.pos_ref, self.pos)  # in place: no second copy of the positions at a rebuild
         else:
             self.pos_ref = self.pos.copy()
-            self.disp2 = np.zeros(self.n)
         walls.rebuild(self, margin)
 
     #: arrays only the stepping needs, rebuilt by :meth:`rebuild_candidates`
-    NEIGHBOUR_ARRAYS = ("cand_a", "cand_b", "cand_link", "flag", "ptr", "ent", "pos_ref", "disp2")
+    NEIGHBOUR_ARRAYS = ("cand_a", "cand_b", "cand_link", "flag", "ptr", "ent", "pos_ref")
 
     def release_neighbour_list(self):
         """Free the neighbour list, the CSR and the rebuild reference (about 150 bytes a sphere) once
@@ -257,6 +262,11 @@ class Scene:
         self.params = params
         self.law = get_law(params.get("law", "jcfpm"))
         self.mat = self.law.material(params)
+        if "force" in arrays and "fn" not in arrays:  # before fn: the normal part of the stored force
+            arrays = dict(arrays)
+            f, n, s = arrays.pop("force"), arrays["normal"], arrays["shear"]
+            arrays["fn"] = np.einsum("ij,ij->i", f - s, n)
+            arrays["shear"] = np.where((arrays["state"] == DEAD)[:, None], 0.0, s)  # erased slots: no force
         for k, v in arrays.items():
             setattr(self, k, np.ascontiguousarray(v))
         for k in cls.STATE_SCALARS:

@@ -127,15 +127,13 @@ def elastic_energy_kernel(n_act, ia, ib, state, init_d, shear, pos, radius, mat)
 
 
 @njit(**JIT_FLAGS)
-def _zero(force, pen_out, k):
-    force[k, 0] = 0.0
-    force[k, 1] = 0.0
-    force[k, 2] = 0.0
+def _zero(fn_out, pen_out, k):
+    fn_out[k] = 0.0
     pen_out[k] = 0.0
 
 
 @njit(**JIT_FLAGS)
-def record_cracks(step, n_bonds, broken_step, ia, ib, init_d, shear, pos, radius, mat, n_cracks, crack_bond,
+def record_cracks(step, n_bonds, broken_step, ia, ib, state, init_d, shear, pos, radius, mat, n_cracks, crack_bond,
                   crack_point, crack_normal, crack_energy):
     """Append the rupture record of every bond that broke at ``step`` to the crack log, in bond order.
 
@@ -145,7 +143,8 @@ def record_cracks(step, n_bonds, broken_step, ia, ib, init_d, shear, pos, radius
     rupture; ``Fs`` the stored shear force of a tensile rupture, the force capped at the Mohr-Coulomb
     limit of a shear rupture: the law leaves either in ``shear``).  Log rows ``n_cracks..``:
     ``crack_bond`` (bond index), ``crack_point``, ``crack_normal``, ``crack_energy``.  Returns the new
-    row count, or ``-(rows needed)`` without writing anything when the log is too short."""
+    row count, or ``-(rows needed)`` without writing anything when the log is too short.  Then sets
+    the shear force of the erased ones to 0 (the force of an erased slot is 0)."""
     young, poisson = mat[0], mat[1]
     need = n_cracks
     for k in range(n_bonds):
@@ -181,12 +180,16 @@ def record_cracks(step, n_bonds, broken_step, ia, ib, init_d, shear, pos, radius
         crack_energy[r] = 0.5 * knk * d * d + 0.5 * (shear[k, 0] * shear[k, 0] + shear[k, 1] * shear[k, 1]
                                                      + shear[k, 2] * shear[k, 2]) / ksk
         r += 1
+        if state[k] == DEAD:  # recorded: an erased slot carries no force
+            shear[k, 0] = 0.0
+            shear[k, 1] = 0.0
+            shear[k, 2] = 0.0
     return r
 
 
 @njit(**JIT_FLAGS)
 def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt, mat, step, n_bonds,
-             broken_mode, broken_step, force, pen_out):
+             broken_mode, broken_step, fn_out, pen_out):
     """The law on interaction ``k``, every branch of it (arguments as :func:`interaction_forces`).
 
     The reference form of the law: :func:`interaction_forces` evaluates the common case of
@@ -226,7 +229,11 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
         if bonded and k < n_bonds:  # its record: record_cracks, from the shear force left in place
             broken_mode[k] = MODE_TENSILE
             broken_step[k] = step
-        _zero(force, pen_out, k)
+        else:  # an erased slot carries no force (fn, pen and shear 0); a broken bond's, once recorded
+            shear[k, 0] = 0.0
+            shear[k, 1] = 0.0
+            shear[k, 2] = 0.0
+        _zero(fn_out, pen_out, k)
         return
     fn = knk * d
     if zeta > 1.0 and d < 0.0:
@@ -282,7 +289,7 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
                 shear[k, 0] = sx
                 shear[k, 1] = sy
                 shear[k, 2] = sz
-                _zero(force, pen_out, k)
+                _zero(fn_out, pen_out, k)
                 return
             state[k] = sheared
 
@@ -292,9 +299,7 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
     normal[k, 0] = nx
     normal[k, 1] = ny
     normal[k, 2] = nz
-    force[k, 0] = fn * nx + sx
-    force[k, 1] = fn * ny + sy
-    force[k, 2] = fn * nz + sz
+    fn_out[k] = fn
     pen_out[k] = pen
 
 
@@ -304,12 +309,12 @@ CHUNK = 64
 BLOCK_CHUNKS = 32
 #: rows of the chunk buffer: inputs gathered per live interaction, then the results
 (_DX, _DY, _DZ, _RA, _RB, _VX, _VY, _VZ, _WX, _WY, _WZ, _QX, _QY, _QZ, _ID, _S0, _S1, _S2, _O0, _O1, _O2,
- _SX, _SY, _SZ, _NX, _NY, _NZ, _FX, _FY, _FZ, _PEN, _ROWS) = range(32)
+ _SX, _SY, _SZ, _NX, _NY, _NZ, _FN, _PEN, _ROWS) = range(30)
 
 
 @njit(**PAR_FLAGS)
 def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
-                       radius, dt, mat, step, n_bonds, broken_mode, broken_step, force, pen_out):
+                       radius, dt, mat, step, n_bonds, broken_mode, broken_step, fn_out, pen_out):
     """Evaluate the JCFPM law on interactions ``0..n_act-1`` (one step).
 
     One material: ``kn``, ``ks`` (eq. 4.4-4.5), ``fn_max = t A``, ``fs_max = c A`` and
@@ -317,7 +322,8 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     ``tan_c``), so they are computed here rather than stored: the kernel is limited
     by memory traffic.  Updates each interaction's own state (``state``, ``shear``
     (m,3) [N], ``normal`` (m,3), ``dmax`` [m], breakage records of bonds
-    ``k < n_bonds``) and writes its force on b, ``force`` (m,3) [N], and the
+    ``k < n_bonds``) and writes its normal force on b, ``fn_out`` [N] (along ``normal``: the force on b
+    is ``fn n + shear``; an erased slot has fn, pen and shear 0), and the
     penetration ``pen_out`` [m] (lever arm of sphere i: ``R_i - pen/2``).  A bond ``k < n_bonds``
     that breaks gets ``broken_mode[k]`` and ``broken_step[k] = step``; its record (contact point,
     normal, energy) is :func:`record_cracks`' to write, from what this leaves in ``shear``.  Returns
@@ -368,9 +374,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
         bnx = buf[_NX]
         bny = buf[_NY]
         bnz = buf[_NZ]
-        bfx = buf[_FX]
-        bfy = buf[_FY]
-        bfz = buf[_FZ]
+        bfn = buf[_FN]
         bpen = buf[_PEN]
         bst = np.empty(CHUNK, dtype=np.int8)
         rare = np.empty(CHUNK, dtype=np.uint8)
@@ -462,16 +466,14 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 bnx[c] = nx
                 bny[c] = ny
                 bnz[c] = nz
-                bfx[c] = fn * nx + sx
-                bfy[c] = fn * ny + sy
-                bfz[c] = fn * nz + sz
+                bfn[c] = fn
                 bpen[c] = pen
             # phase 3 (scalar): results back into the interaction arrays; the rare ones by the whole law
             for c in range(nl):
                 k = idx[c]
                 if rare[c] != 0:
                     _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt,
-                             mat, step, n_bonds, broken_mode, broken_step, force, pen_out)
+                             mat, step, n_bonds, broken_mode, broken_step, fn_out, pen_out)
                     if k < n_bonds and broken_step[k] == step:
                         n_broken += 1
                     continue
@@ -481,9 +483,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 normal[k, 0] = bnx[c]
                 normal[k, 1] = bny[c]
                 normal[k, 2] = bnz[c]
-                force[k, 0] = bfx[c]
-                force[k, 1] = bfy[c]
-                force[k, 2] = bfz[c]
+                fn_out[k] = bfn[c]
                 pen_out[k] = bpen[c]
         broken[blk] = n_broken
     return broken.sum()
@@ -566,9 +566,9 @@ GROW_CRACKS = 3
 
 @njit(**JIT_FLAGS)
 def run_steps(n_steps, step0, resume, n_act, n_bonds, n_csr,
-              ia, ib, state, init_d, dmax, shear, normal, force, pen,
+              ia, ib, state, init_d, dmax, shear, normal, fn, pen,
               broken_mode, broken_step, cracks, ptr, ent, cand_a, cand_b, cand_link, flag,
-              pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref, disp2,
+              pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref,
               dt, damping, mat, rebuild_disp2, walls):
     """Advance ``n_steps`` steps from step number ``step0`` without returning to Python.
 
@@ -597,20 +597,19 @@ def run_steps(n_steps, step0, resume, n_act, n_bonds, n_csr,
                     return s, GROW, n_act
                 n_act = r
             n_broken = interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
-                                          radius, dt, mat, step0 + s, n_bonds, broken_mode, broken_step, force, pen)
+                                          radius, dt, mat, step0 + s, n_bonds, broken_mode, broken_step, fn, pen)
             if n_broken > 0:
-                r = record_cracks(step0 + s, n_bonds, broken_step, ia, ib, init_d, shear, pos, radius, mat,
+                r = record_cracks(step0 + s, n_bonds, broken_step, ia, ib, state, init_d, shear, pos, radius, mat,
                                   n_cracks[0], crack_bond, crack_point, crack_normal, crack_energy)
                 if r < 0:
                     return s, GROW_CRACKS, n_act
                 n_cracks[0] = r
-        gather_forces(n, ptr, ent, force, normal, pen, radius, f, t)
+        gather_forces(n, ptr, ent, fn, shear, normal, pen, radius, f, t)
         if n_act > n_csr:
-            add_tail_forces(n_csr, n_act, ia, ib, force, normal, pen, radius, f, t)
+            add_tail_forces(n_csr, n_act, ia, ib, fn, shear, normal, pen, radius, f, t)
         if has_walls:
             wall_forces(step0 + s, dt, walls, pos, vel, angvel, radius, f, t)
-        mx = leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping,
-                      pos_ref, disp2)
+        mx = leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref)
         if has_walls:
             mx = max(mx, wall_shift2(step0 + s + 1, dt, walls))
         if mx > rebuild_disp2:
@@ -620,10 +619,11 @@ def run_steps(n_steps, step0, resume, n_act, n_bonds, n_csr,
 
 # ----------------------------------------------------------------------------- the core's view
 #: per-interaction arrays: name -> (trailing shape, dtype); ``ia``, ``ib``, ``state``,
-#: ``normal``, ``force`` and ``pen`` are the ones every law has (the core reads them)
+#: ``normal``, ``fn``, ``shear`` and ``pen`` are the ones every law has (the core reads them: the force on b
+#: is ``fn normal + shear``)
 INTER_ARRAYS = {"ia": ((), np.int32), "ib": ((), np.int32), "state": ((), np.int8),
                 "init_d": ((), np.float64), "dmax": ((), np.float64), "pen": ((), np.float64),
-                "shear": ((3,), np.float64), "normal": ((3,), np.float64), "force": ((3,), np.float64)}
+                "shear": ((3,), np.float64), "normal": ((3,), np.float64), "fn": ((), np.float64)}
 
 
 def unused_arrays(params):
@@ -661,7 +661,7 @@ def _cracks(sc):
 def record_step_cracks(sc, step):
     """Records of the bonds broken at ``step`` into the crack log of ``sc`` (grown as needed)."""
     while True:
-        r = record_cracks(step, sc.n_bonds, sc.broken_step, sc.ia, sc.ib, sc.init_d, sc.shear, sc.pos,
+        r = record_cracks(step, sc.n_bonds, sc.broken_step, sc.ia, sc.ib, sc.state, sc.init_d, sc.shear, sc.pos,
                           sc.radius, sc.mat, int(sc.n_cracks[0]), sc.crack_bond, sc.crack_point, sc.crack_normal,
                           sc.crack_energy)
         if r >= 0:
@@ -674,10 +674,10 @@ def advance(sc, n_steps, damping, resume=False):
     """One call of :func:`run_steps` on scene ``sc``: ``(steps_done, code, n_act)``."""
     return run_steps(n_steps, sc.step, resume, sc.n_act, sc.n_bonds, sc.n_csr,
                      sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
-                     sc.force, sc.pen, sc.broken_mode, sc.broken_step, _cracks(sc), sc.ptr, sc.ent,
+                     sc.fn, sc.pen, sc.broken_mode, sc.broken_step, _cracks(sc), sc.ptr, sc.ent,
                      sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
                      sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia,
-                     sc.fixed, sc.f_ext, sc.has_ext, sc.f, sc.t, sc.pos_ref, sc.disp2,
+                     sc.fixed, sc.f_ext, sc.has_ext, sc.f, sc.t, sc.pos_ref,
                      sc.dt, damping, sc.mat, (0.5 * sc.margin) ** 2, _walls.kernel_args(sc))
 
 
@@ -687,12 +687,12 @@ def compute_forces(sc, step=0):
     ``step``), without moving anything (updates the interactions' own state)."""
     n_broken = interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
                                   sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
-                                  sc.broken_mode, sc.broken_step, sc.force, sc.pen)
+                                  sc.broken_mode, sc.broken_step, sc.fn, sc.pen)
     if n_broken:
         record_step_cracks(sc, step)
-    gather_forces(sc.n, sc.ptr, sc.ent, sc.force, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
+    gather_forces(sc.n, sc.ptr, sc.ent, sc.fn, sc.shear, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
     if sc.n_act > sc.n_csr:
-        add_tail_forces(sc.n_csr, sc.n_act, sc.ia, sc.ib, sc.force, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
+        add_tail_forces(sc.n_csr, sc.n_act, sc.ia, sc.ib, sc.fn, sc.shear, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
     if _walls.n_walls(sc):
         wall_forces(step, sc.dt, _walls.kernel_args(sc), sc.pos, sc.vel, sc.angvel, sc.radius, sc.f, sc.t)
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 
 import numba
 import numpy as np
@@ -26,6 +27,28 @@ from ..core.numerics import set_threads
 from ..core.state import Scene
 from ..paramtable import Param
 from ..progress import ProgressPrinter  # noqa: F401  (moved to jcfpm.progress; importable here too)
+
+class LazyArrays(Mapping):
+    """``name -> array``, each made when it is read and not kept: a run's ``final`` group, so that
+    writing it (one array at a time) adds no more than its largest array to the peak memory.  Built
+    from functions of no argument (``LazyArrays(name=fn, ...)``); :meth:`update` adds arrays as they are."""
+
+    def __init__(self, **makers):
+        self._make = dict(makers)
+
+    def update(self, arrays):
+        for k, v in arrays.items():
+            self._make[k] = (lambda v=v: v)
+
+    def __getitem__(self, k):
+        return self._make[k]()
+
+    def __iter__(self):
+        return iter(self._make)
+
+    def __len__(self):
+        return len(self._make)
+
 
 #: loading parameters shared by the scenes (``scene`` itself is added by :mod:`jcfpm.scenes`)
 PARAMS = {
@@ -252,18 +275,20 @@ class LoadTest:
         )
         out_attrs.update(self.result_attrs())
         inv = self.inv
-        # bond ids in the input order, int32 all the way (no int64 temporaries of every bond)
-        order = sc.order.astype(np.int32)
-        a_in, b_in = order[sc.ia[: sc.n_bonds]], order[sc.ib[: sc.n_bonds]]
-        bond_ids = np.empty((sc.n_bonds, 2), dtype=np.int32)
-        np.minimum(a_in, b_in, out=bond_ids[:, 0])
-        np.maximum(a_in, b_in, out=bond_ids[:, 1])
-        del a_in, b_in, order
-        final = dict(
-            positions=sc.pos[inv], velocities=sc.vel[inv], radii=sc.radius[inv], bond_ids=bond_ids,
-            bond_broken=(sc.broken_mode != 0).astype(np.int8), bond_mode=sc.broken_mode.copy(),
-            bond_break_step=sc.broken_step.copy(),
-            bond_break_strain=strain_at_steps(sc.broken_step, hist), positions0=self.pos0,
+
+        def bond_ids():  # in the input order, int32 all the way (no int64 temporaries of every bond)
+            order = sc.order.astype(np.int32)
+            a_in, b_in = order[sc.ia[: sc.n_bonds]], order[sc.ib[: sc.n_bonds]]
+            ids = np.empty((sc.n_bonds, 2), dtype=np.int32)
+            np.minimum(a_in, b_in, out=ids[:, 0])
+            np.maximum(a_in, b_in, out=ids[:, 1])
+            return ids
+
+        final = LazyArrays(
+            positions=lambda: sc.pos[inv], velocities=lambda: sc.vel[inv], radii=lambda: sc.radius[inv],
+            bond_ids=bond_ids, bond_broken=lambda: (sc.broken_mode != 0).astype(np.int8),
+            bond_mode=lambda: sc.broken_mode.copy(), bond_break_step=lambda: sc.broken_step.copy(),
+            bond_break_strain=lambda: strain_at_steps(sc.broken_step, hist), positions0=lambda: self.pos0,
         )
         final.update(self.final_arrays())
         from ..acoustic import run_records

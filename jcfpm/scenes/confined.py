@@ -309,7 +309,7 @@ class ConfinedCompression(PlatenTest):
         row["confinement_applied"] = self.p * min(1.0, self.sc.step / max(self.phase_steps, 1)) if self.p else 0.0
         n = sc.n_act
         row["lateral_stress_section"] = section_stress(sc.pos, sc.radius, sc.ia[:n], sc.ib[:n], sc.state[:n],
-                                                       sc.force[:n], str(self.attrs.get("shape", "cylinder")),
+                                                       sc.contact_force(), str(self.attrs.get("shape", "cylinder")),
                                                        sc.attached())
         return row
 

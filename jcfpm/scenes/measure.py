@@ -135,7 +135,7 @@ class CentralVolume:
 
 
 @njit(**JIT_FLAGS)
-def love_weber_kernel(n_act, ia, ib, state, normal, pen, force, pos, radius, centre, half, rad, box):
+def love_weber_kernel(n_act, ia, ib, state, normal, pen, fn, shear, pos, radius, centre, half, rad, box):
     """Sums of ``f_i l_j`` (3, 3) over the live interactions whose contact point lies in the central
     volume (a box of half-sizes ``half`` about ``centre``, or a cylinder of radius ``rad`` and
     half-height ``half[2]``), and of ``f_z l_z`` over all live interactions [N m]."""
@@ -149,7 +149,8 @@ def love_weber_kernel(n_act, ia, ib, state, normal, pen, force, pos, radius, cen
         lx = pos[b, 0] - pos[a, 0]
         ly = pos[b, 1] - pos[a, 1]
         lz = pos[b, 2] - pos[a, 2]
-        zz_all += force[k, 2] * lz
+        fz = fn[k] * normal[k, 2] + shear[k, 2]  # force on b: normal and tangential parts
+        zz_all += fz * lz
         arm = radius[a] - 0.5 * pen[k]
         dx = pos[a, 0] + arm * normal[k, 0] - centre[0]
         dy = pos[a, 1] + arm * normal[k, 1] - centre[1]
@@ -161,9 +162,8 @@ def love_weber_kernel(n_act, ia, ib, state, normal, pen, force, pos, radius, cen
                 continue
         elif dx * dx + dy * dy > rad * rad:
             continue
-        fx = force[k, 0]
-        fy = force[k, 1]
-        fz = force[k, 2]
+        fx = fn[k] * normal[k, 0] + shear[k, 0]
+        fy = fn[k] * normal[k, 1] + shear[k, 1]
         s[0, 0] += fx * lx
         s[0, 1] += fx * ly
         s[0, 2] += fx * lz
@@ -180,7 +180,7 @@ def love_weber(sc, vol):
     """Love-Weber stress (xx, yy, zz, xy, yz, zx) [Pa], compression positive, of scene ``sc``'s live
     interactions with their contact point in ``vol`` (a :class:`CentralVolume`), and the sum of
     ``f_z l_z`` over all live interactions [N m]."""
-    s, zz_all = love_weber_kernel(sc.n_act, sc.ia, sc.ib, sc.state, sc.normal, sc.pen, sc.force, sc.pos,
+    s, zz_all = love_weber_kernel(sc.n_act, sc.ia, sc.ib, sc.state, sc.normal, sc.pen, sc.fn, sc.shear, sc.pos,
                                   sc.radius, vol.centre, vol.half, vol.rad, vol.box)
     s = s / vol.volume
     return (s[0, 0], s[1, 1], s[2, 2], 0.5 * (s[0, 1] + s[1, 0]), 0.5 * (s[1, 2] + s[2, 1]),

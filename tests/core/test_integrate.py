@@ -36,7 +36,7 @@ def test_leapfrog_step_and_blocked_axial_dof():
     fixed[1, 2] = 1  # sphere 1: axial translation imposed
     dt, lam = 1e-2, 0.0
     mx = integrate.leapfrog(n, f, t, pos, vel, w, mass, inertia, fixed, np.zeros((n, 3)), False, dt, lam,
-                            np.zeros((n, 3)), np.zeros(n))
+                            np.zeros((n, 3)))
     assert np.allclose(vel[0], [0.005, 0.01, 0.015])
     assert np.allclose(pos[0], dt * vel[0])
     assert vel[1, 2] == -0.7 and pos[1, 2] == pytest.approx(-0.7 * dt)  # imposed axial velocity kept
@@ -88,7 +88,7 @@ def test_undamped_cluster_conserves_linear_momentum():
     scale = np.sum(sc.mass[:, None] * np.abs(sc.vel))
     assert np.all(np.abs(p1 - p0) < 1e-12 * scale)
     # and the bonds did carry force (otherwise the test is empty)
-    assert np.max(np.abs(sc.force[: sc.n_act])) > 0
+    assert np.max(np.abs(sc.contact_force())) > 0
 
 
 def test_damping_dissipates_energy():

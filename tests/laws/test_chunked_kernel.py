@@ -16,7 +16,7 @@ from jcfpm.laws import jcfpm as contact
 from jcfpm.params import validate_params
 
 PACK = Path(__file__).resolve().parents[1] / "data" / "yade" / "pack_small_r1.0mm.txt"
-OUT = ("state", "dmax", "shear", "normal", "force", "pen", "broken_mode", "broken_step", "crack_bond", "crack_point",
+OUT = ("state", "dmax", "shear", "normal", "fn", "pen", "broken_mode", "broken_step", "crack_bond", "crack_point",
        "crack_normal", "crack_energy", "n_cracks")
 
 
@@ -49,7 +49,7 @@ def _arrays(sc):
 def _run_chunked(sc, step):
     n = contact.interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
                                    sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
-                                   sc.broken_mode, sc.broken_step, sc.force, sc.pen)
+                                   sc.broken_mode, sc.broken_step, sc.fn, sc.pen)
     assert n == np.count_nonzero(sc.broken_step == step)  # the count it returns: every bond it broke
     contact.record_step_cracks(sc, step)
 
@@ -59,7 +59,7 @@ def _run_one_by_one(sc, step):
         if sc.state[k] != contact.DEAD:
             contact._law_one(k, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal, sc.pos, sc.vel,
                              sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds, sc.broken_mode, sc.broken_step,
-                             sc.force, sc.pen)
+                             sc.fn, sc.pen)
     contact.record_step_cracks(sc, step)
 
 

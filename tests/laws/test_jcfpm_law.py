@@ -34,7 +34,7 @@ def test_bonds_within_interaction_range_only():
     sc = pair(3.0e-3)
     assert sc.init_d[0] == pytest.approx(2 * R - 3.0e-3)  # stress-free across the gap
     sc.compute_forces()
-    assert np.allclose(sc.force[0], 0.0)
+    assert np.allclose(sc.contact_force()[0], 0.0)
 
 
 def test_tensile_rupture_at_exactly_tA():
@@ -45,7 +45,7 @@ def test_tensile_rupture_at_exactly_tA():
     sc.pos[1, 0] = 2 * R + d_t * (1 - 1e-9)
     sc.compute_forces()
     assert sc.state[0] == contact.BONDED
-    assert -sc.force[0, 0] == pytest.approx(t * area, rel=1e-8)  # force on b pulls it back
+    assert -sc.contact_force()[0, 0] == pytest.approx(t * area, rel=1e-8)  # force on b pulls it back
     assert sc.f[1, 0] == pytest.approx(-t * area, rel=1e-8) and sc.f[0, 0] == pytest.approx(t * area, rel=1e-8)
     sc.pos[1, 0] = 2 * R + d_t * (1 + 1e-9)
     sc.compute_forces(step=7)
@@ -72,8 +72,8 @@ def test_shear_rupture_at_exactly_mohr_coulomb():
     sc.shear[0] = [0.0, cap * (1 - 1e-9), 0.0]
     sc.compute_forces()
     assert sc.state[0] == contact.BONDED
-    assert sc.force[0, 1] == pytest.approx(cap * (1 - 1e-9), rel=1e-12)
-    assert sc.force[0, 0] == pytest.approx(fn, rel=1e-6)  # compression pushes b along +n
+    assert sc.contact_force()[0, 1] == pytest.approx(cap * (1 - 1e-9), rel=1e-12)
+    assert sc.contact_force()[0, 0] == pytest.approx(fn, rel=1e-6)  # compression pushes b along +n
     sc.shear[0] = [0.0, cap * (1 + 1e-9), 0.0]
     sc.compute_forces(step=3)
     assert sc.state[0] == contact.FRICTIONAL
@@ -104,7 +104,7 @@ def test_compression_force_is_linear_and_repulsive():
     sc.pos[1, 0] = 2 * R - d0
     sc.compute_forces()
     # f on b = Fn n with n = +x and Fn = kn D > 0 in compression
-    assert sc.force[0, 0] == pytest.approx(sc.kn[0] * d0, rel=1e-9)
+    assert sc.contact_force()[0, 0] == pytest.approx(sc.kn[0] * d0, rel=1e-9)
     assert sc.f[1, 0] > 0 and sc.f[0, 0] < 0
 
 
@@ -134,10 +134,10 @@ def test_softening_zeta_extends_tensile_branch():
     sc.pos[1, 0] = 2 * R + 1.5 * d_t  # halfway down the softening branch
     sc.compute_forces()
     assert sc.state[0] == contact.BONDED
-    assert -sc.force[0, 0] == pytest.approx(0.5 * t * area, rel=1e-9)
+    assert -sc.contact_force()[0, 0] == pytest.approx(0.5 * t * area, rel=1e-9)
     sc.pos[1, 0] = 2 * R + 0.75 * d_t  # unloading along the secant
     sc.compute_forces()
-    assert -sc.force[0, 0] == pytest.approx(0.5 * t * area * 0.75 / 1.5, rel=1e-9)
+    assert -sc.contact_force()[0, 0] == pytest.approx(0.5 * t * area * 0.75 / 1.5, rel=1e-9)
     sc.pos[1, 0] = 2 * R + 2.0 * d_t * (1 + 1e-9)
     sc.compute_forces()
     assert sc.state[0] == contact.DEAD and sc.broken_mode[0] == contact.MODE_TENSILE
