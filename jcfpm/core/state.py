@@ -13,7 +13,8 @@ set velocity (``wall_*`` arrays, empty without walls: :mod:`jcfpm.core.walls`).
 Interactions (capacity m, ``n_act`` used): the arrays the contact law declares
 (``law.INTER_ARRAYS``; every law has the pair ``ia < ib`` (int32), ``state`` (0 erased),
 ``normal`` (m,3) [-], and the last force on b in its normal and tangential parts, ``fn`` [N] (along
-``normal``) and ``shear`` (m,3) [N], with the penetration ``pen`` [m]: :meth:`Scene.contact_force`).  The first ``n_bonds`` slots are the bonds made at step 0 (pairs within
+``normal``) and ``shear`` (m,3) [N], with the penetration ``pen`` [m]: :meth:`Scene.contact_force`).
+The first ``n_bonds`` slots are the bonds made at step 0 (pairs within
 ``law.bond_range`` (Ra+Rb), thesis eq. 4.3); they never move, so ``broken_mode`` /
 ``broken_step`` (n_bonds,) record each bond's fate.  The crack log holds one row per broken bond,
 in the order they broke (step, then bond index): ``crack_bond`` (bond index), ``crack_point`` (3,)
@@ -265,8 +266,9 @@ class Scene:
         if "force" in arrays and "fn" not in arrays:  # before fn: the normal part of the stored force
             arrays = dict(arrays)
             f, n, s = arrays.pop("force"), arrays["normal"], arrays["shear"]
-            arrays["fn"] = np.einsum("ij,ij->i", f - s, n)
-            arrays["shear"] = np.where((arrays["state"] == DEAD)[:, None], 0.0, s)  # erased slots: no force
+            dead = arrays["state"] == DEAD  # erased slots carry no force
+            arrays["fn"] = np.where(dead, 0.0, np.einsum("ij,ij->i", f - s, n))
+            arrays["shear"] = np.where(dead[:, None], 0.0, s)
         for k, v in arrays.items():
             setattr(self, k, np.ascontiguousarray(v))
         for k in cls.STATE_SCALARS:

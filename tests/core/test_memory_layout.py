@@ -61,3 +61,32 @@ def test_released_neighbour_list_is_rebuilt_before_stepping():
     sc.release_neighbour_list()
     sc.compute_forces()
     assert np.isfinite(sc.f).all()
+
+
+def test_a_checkpoint_of_the_earlier_layout_continues_bit_for_bit():
+    """A checkpoint written before the crack log and the stored normal force (per-bond crack records,
+    a force vector per slot) is converted on reading: the run continues as if it had never stopped."""
+    sc = _scene()
+    r = float(sc.radius.mean())
+    sc.pos += np.random.default_rng(1).uniform(-0.03 * r, 0.03 * r, sc.pos.shape)  # strained at random: bonds break
+    sc.advance(200)
+    arrays, scalars = sc.checkpoint_state()
+    assert sc.n_cracks[0] > 5
+    old = {k: v.copy() for k, v in arrays.items() if k not in ("fn", "n_cracks") + Scene.CRACK_LOG}
+    old["force"] = sc.contact_force(slice(None))
+    old["shear"][sc.state == contact.DEAD] = 1.0  # the earlier law left an erased slot's shear force alone
+    bond, point, normal, energy = sc.crack_log()
+    nb = sc.n_bonds
+    old["crack_point"] = np.full((nb, 3), np.nan, np.float32)
+    old["crack_normal"] = np.full((nb, 3), np.nan, np.float32)
+    old["crack_energy"] = np.zeros(nb, np.float32)
+    old["crack_point"][bond], old["crack_normal"][bond], old["crack_energy"][bond] = point, normal, energy
+    back = Scene.from_checkpoint_state(old, scalars, sc.params)
+    for a, b in zip(back.crack_log(), sc.crack_log()):
+        assert np.array_equal(a, b)
+    np.testing.assert_allclose(back.contact_force(), sc.contact_force(), rtol=0, atol=1e-12 * np.abs(sc.fn).max())
+    sc.advance(100)
+    back.advance(100)
+    for k in ("pos", "vel", "angvel", "state", "broken_mode"):
+        assert np.array_equal(getattr(back, k), getattr(sc, k)), k
+    assert back.n_cracks[0] == sc.n_cracks[0]
