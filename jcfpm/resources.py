@@ -48,7 +48,9 @@ Measurements behind the constants (this 2-core Xeon, one thread, README "Speed",
 - ``T_STEP`` 350 ns per particle-step, one thread: an upper bound.  The vectorised kernels measure 162 ns
   steady state on the thesis cylinder (11 582 spheres, 6.2 M particle-steps/s) and 207 ns on a 1.17 M-sphere
   packing (``benchmarks/scale_million.py``); the 0.5 mm study run took 1 051 s on two threads (195 525
-  spheres, 37 300 steps: 144 ns per particle-step).  Earlier kernels: 264-313 ns.
+  spheres, 37 300 steps: 144 ns per particle-step).  Earlier kernels: 264-313 ns.  On a 2-core AMD EPYC
+  (Zen 3, KVM) the same kernels measure 294-321 ns on the thesis cylinder and 363-461 ns at 1.17 M spheres,
+  and two threads give 1.66x (``results/*_epyc.json``): still inside ``MARGIN * T_STEP`` (525 ns).
 - ``speedup`` two threads 1.88x one thread on the thesis cylinder (``results/threads.json``); the study's
   large runs 1.7-2.0x (0.5 mm: 20.8 against 36-43 steps/s; 0.75 mm hexagonal 899 against 483 s, random
   279 against 139 s, ``docs/performance.md``).
@@ -58,7 +60,8 @@ Measurements behind the constants (this 2-core Xeon, one thread, README "Speed",
 - ``MEM_BASE`` 200 MB: peak RSS 189 MB of a 150-sphere run inside a Snakemake job (quick profile,
   ``benchmarks/simulate/*.tsv``), the interpreter with numpy, scipy, numba 135 MiB.
 - ``MEM_PER_SPHERE`` 1.75 kB random (and rsa) / 2.25 kB hexagonal above the interpreter, peak, 0.5 mm
-  packings (docs/performance.md "Memory"); 1.29 kB at 1.17 M spheres with the current arrays.
+  packings (docs/performance.md "Memory"), kept as upper bounds: 0.95 kB at 1.17 M spheres (random)
+  with the arrays of the memory revision (crack log, stored normal force), 1.29 kB before it.
 - ``MARGIN`` 1.5 for a cluster node slower or busier than this one.
 - Packing (``rule pack``, README "Packings" cost): random 85-105 us per kept sphere, 147 s and 730 MB
   peak at 1.6 M spheres; :func:`pack_request` asks for ``MARGIN * (T_START + 150 us * N)`` and
