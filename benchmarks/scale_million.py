@@ -7,6 +7,11 @@ of the S2 run (``os.wait4``) minus that of a tiny run (the 1 272-sphere specimen
 steps), divided by N.
 
     python benchmarks/scale_million.py [--radius 0.28e-3] [--big-steps 50 250] [--small-steps 500 4500]
+           [--repeats 3]
+
+With ``--repeats N`` the thesis and big pairs run N times, alternating; the cost ratio and the bytes per
+sphere reported are the medians of the repeats' (each repeat's own ratio, so that a slow spell of a shared
+machine falls on both of its runs), and every repeat is kept in the output.
 
 The big packing is made with ``jcfpm pack --radius R`` (cached in ``benchmarks/packings/``, ignored by
 git).  Writes ``benchmarks/results/scale_million.json``.  A benchmark, never part of the test suite.
@@ -17,6 +22,7 @@ import argparse
 import json
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import time
@@ -60,6 +66,7 @@ def main(argv=None):
     ap.add_argument("--radius", type=float, default=0.28e-3, help="sphere radius of the big packing [m]")
     ap.add_argument("--big-steps", type=int, nargs=2, default=[50, 250])
     ap.add_argument("--small-steps", type=int, nargs=2, default=[500, 4500])
+    ap.add_argument("--repeats", type=int, default=1, help="repeats of the thesis and big pairs (medians reported)")
     ap.add_argument("--out", default=str(HERE / "results" / "scale_million.json"))
     a = ap.parse_args(argv)
     packs = HERE / "packings"
@@ -72,19 +79,29 @@ def main(argv=None):
     work.mkdir(exist_ok=True)
     load0 = os.getloadavg()[0]
     t0 = time.time()
-    thesis = steady(THESIS, *a.small_steps, work, "thesis")
-    million = steady(big, *a.big_steps, work, "million")
+    if a.repeats < 1:
+        raise SystemExit(f"--repeats = {a.repeats}: must be at least 1")
+    pairs = [(steady(THESIS, *a.small_steps, work, "thesis"), steady(big, *a.big_steps, work, "million"))
+             for _ in range(a.repeats)]
     _, tiny_rss = run(TINY, a.big_steps[1], work / "tiny.h5")
-    per_sphere = (million["peak_rss_mib"] - tiny_rss) * 2 ** 20 / million["n"]
+    repeats = [dict(thesis=t, million=m, cost_ratio=m["ns_per_particle_step"] / t["ns_per_particle_step"],
+                    bytes_per_sphere_above_tiny=(m["peak_rss_mib"] - tiny_rss) * 2 ** 20 / m["n"]) for t, m in pairs]
+    mid = sorted(repeats, key=lambda r: r["cost_ratio"])[(len(repeats) - 1) // 2]  # the median repeat
+    thesis, million = mid["thesis"], mid["million"]
+    per_sphere = statistics.median(r["bytes_per_sphere_above_tiny"] for r in repeats)
     res = dict(cpu=platform.processor() or platform.machine(), threads=1, load_start=load0, load_end=os.getloadavg()[0],
                wall_s=time.time() - t0, thesis=thesis, million=million, tiny_peak_rss_mib=tiny_rss,
-               cost_ratio=million["ns_per_particle_step"] / thesis["ns_per_particle_step"],
-               bytes_per_sphere_above_tiny=per_sphere,
+               cost_ratio=statistics.median(r["cost_ratio"] for r in repeats),
+               bytes_per_sphere_above_tiny=per_sphere, repeats=repeats,
                method="one thread; steady cost from the difference of two runs' loop times; memory: peak RSS of the "
-                      "longer big run minus a tiny run's, per sphere")
+                      "longer big run minus a tiny run's, per sphere; medians over the repeats (thesis, million: "
+                      "the median repeat)")
     Path(a.out).write_text(json.dumps(res, indent=1))
-    print(f"thesis scene ({thesis['n']} spheres): {thesis['ns_per_particle_step']:.0f} ns per particle-step; "
-          f"{million['n']} spheres: {million['ns_per_particle_step']:.0f} ns ({res['cost_ratio']:.2f}x); "
+    for i, r in enumerate(repeats):
+        print(f"repeat {i + 1}: {r['thesis']['ns_per_particle_step']:.0f} / {r['million']['ns_per_particle_step']:.0f} ns "
+              f"({r['cost_ratio']:.2f}x), {r['bytes_per_sphere_above_tiny']:.0f} B per sphere")
+    print(f"median: thesis scene ({thesis['n']} spheres): {thesis['ns_per_particle_step']:.0f} ns per particle-step; "
+          f"{million['n']} spheres: {million['ns_per_particle_step']:.0f} ns ({res['cost_ratio']:.2f}x, median ratio); "
           f"peak {million['peak_rss_mib']:.0f} MiB, {per_sphere:.0f} B per sphere above a tiny run "
           f"({tiny_rss:.0f} MiB)")
 
