@@ -83,11 +83,8 @@ def crack_table(broken_mode, broken_step, crack_log, ia, ib, radius, order, dt, 
     each stored sphere; strain_of_steps: steps -> strain [-]."""
     nb = len(broken_mode)
     bond, crack_point, crack_normal, crack_energy = crack_log
-    k = bond.astype(np.int64)
+    k = bond.astype(np.int64)  # in the log's order: by step, then bond (a converted checkpoint's too)
     steps = broken_step[k].astype(np.int64)
-    srt = np.lexsort((k, steps))  # the log's own order (a converted checkpoint's too)
-    k, steps = k[srt], steps[srt]
-    crack_point, crack_normal, crack_energy = crack_point[srt], crack_normal[srt], crack_energy[srt]
     a, b = ia[:nb][k], ib[:nb][k]
     rmin = np.minimum(radius[a], radius[b])
     return {

@@ -106,6 +106,26 @@ def material(params):
 
 
 @njit(**JIT_FLAGS)
+def _pair_geometry(a, b, pos, radius):
+    """Radii, ``1/|xb - xa|``, unit normal ``n`` (a to b) and penetration ``Ra + Rb - |xb - xa|`` [m] of
+    the pair (a, b): ``(ra, rb, inv, nx, ny, nz, pen)``, the one place this arithmetic is written."""
+    ra = radius[a]
+    rb = radius[b]
+    dx = pos[b, 0] - pos[a, 0]
+    dy = pos[b, 1] - pos[a, 1]
+    dz = pos[b, 2] - pos[a, 2]
+    dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+    inv = 1.0 / dist  # one division on the critical path instead of four
+    return ra, rb, inv, dx * inv, dy * inv, dz * inv, ra + rb - dist
+
+
+@njit(**JIT_FLAGS)
+def _held_energy(kn, ks, d, sx, sy, sz):
+    """Elastic energy [J] an interaction holds: ``1/2 kn D^2`` (eq. 3.8) plus ``1/2 |Fs|^2 / ks`` (eq. 3.12)."""
+    return 0.5 * kn * d * d + 0.5 * (sx * sx + sy * sy + sz * sz) / ks
+
+
+@njit(**JIT_FLAGS)
 def elastic_energy_kernel(n_act, ia, ib, state, init_d, shear, pos, radius, mat):
     """Elastic energy [J] stored in the live interactions ``0..n_act-1``: ``1/2 kn D^2`` (eq. 3.8)
     plus ``1/2 |Fs|^2 / ks`` (eq. 3.12), kn and ks of eq. 4.4-4.5; summed in interaction order."""
@@ -115,14 +135,9 @@ def elastic_energy_kernel(n_act, ia, ib, state, init_d, shear, pos, radius, mat)
     for k in range(n_act):
         if state[k] == DEAD:
             continue
-        a = ia[k]
-        b = ib[k]
-        dx = pos[b, 0] - pos[a, 0]
-        dy = pos[b, 1] - pos[a, 1]
-        dz = pos[b, 2] - pos[a, 2]
-        d = radius[a] + radius[b] - np.sqrt(dx * dx + dy * dy + dz * dz) - init_d[k]
-        kn, ks = pair_stiffness(radius[a], radius[b], young, poisson)
-        e += 0.5 * kn * d * d + 0.5 * (shear[k, 0] ** 2 + shear[k, 1] ** 2 + shear[k, 2] ** 2) / ks
+        ra, rb, _, _, _, _, pen = _pair_geometry(ia[k], ib[k], pos, radius)
+        kn, ks = pair_stiffness(ra, rb, young, poisson)
+        e += _held_energy(kn, ks, pen - init_d[k], shear[k, 0], shear[k, 1], shear[k, 2])
     return e
 
 
@@ -133,8 +148,8 @@ def _zero(fn_out, pen_out, k):
 
 
 @njit(**JIT_FLAGS)
-def record_cracks(step, n_bonds, broken_step, ia, ib, state, init_d, shear, pos, radius, mat, n_cracks, crack_bond,
-                  crack_point, crack_normal, crack_energy):
+def record_cracks(step, n_new, n_bonds, broken_step, ia, ib, state, init_d, shear, pos, radius, mat, n_cracks,
+                  crack_bond, crack_point, crack_normal, crack_energy):
     """Append the rupture record of every bond that broke at ``step`` to the crack log, in bond order.
 
     Run after :func:`interaction_forces` and before the spheres move, so it sees the positions the law
@@ -142,33 +157,20 @@ def record_cracks(step, n_bonds, broken_step, ia, ib, state, init_d, shear, pos,
     ``n`` (a to b) and the elastic energy the bond held, ``1/2 kn D^2 + 1/2 |Fs|^2 / ks`` [J] (D at
     rupture; ``Fs`` the stored shear force of a tensile rupture, the force capped at the Mohr-Coulomb
     limit of a shear rupture: the law leaves either in ``shear``).  Log rows ``n_cracks..``:
-    ``crack_bond`` (bond index), ``crack_point``, ``crack_normal``, ``crack_energy``.  Returns the new
+    ``crack_bond`` (bond index), ``crack_point``, ``crack_normal``, ``crack_energy``; ``n_new`` bonds broke
+    at ``step`` (what :func:`interaction_forces` returned).  Returns the new
     row count, or ``-(rows needed)`` without writing anything when the log is too short.  Then sets
     the shear force of the erased ones to 0 (the force of an erased slot is 0)."""
     young, poisson = mat[0], mat[1]
-    need = n_cracks
-    for k in range(n_bonds):
-        need += broken_step[k] == step
-    if need > crack_bond.shape[0]:
-        return -need
+    if n_cracks + n_new > crack_bond.shape[0]:
+        return -(n_cracks + n_new)
     r = n_cracks
     for k in range(n_bonds):
         if broken_step[k] != step:
             continue
         a = ia[k]
-        b = ib[k]
-        ra = radius[a]
-        dx = pos[b, 0] - pos[a, 0]
-        dy = pos[b, 1] - pos[a, 1]
-        dz = pos[b, 2] - pos[a, 2]
-        dist = np.sqrt(dx * dx + dy * dy + dz * dz)
-        inv = 1.0 / dist
-        nx = dx * inv
-        ny = dy * inv
-        nz = dz * inv
-        pen = ra + radius[b] - dist
-        d = pen - init_d[k]
-        knk, ksk = pair_stiffness(ra, radius[b], young, poisson)
+        ra, rb, _, nx, ny, nz, pen = _pair_geometry(a, ib[k], pos, radius)
+        knk, ksk = pair_stiffness(ra, rb, young, poisson)
         lever = ra - 0.5 * pen
         crack_bond[r] = k
         crack_point[r, 0] = pos[a, 0] + lever * nx
@@ -177,8 +179,7 @@ def record_cracks(step, n_bonds, broken_step, ia, ib, state, init_d, shear, pos,
         crack_normal[r, 0] = nx
         crack_normal[r, 1] = ny
         crack_normal[r, 2] = nz
-        crack_energy[r] = 0.5 * knk * d * d + 0.5 * (shear[k, 0] * shear[k, 0] + shear[k, 1] * shear[k, 1]
-                                                     + shear[k, 2] * shear[k, 2]) / ksk
+        crack_energy[r] = _held_energy(knk, ksk, pen - init_d[k], shear[k, 0], shear[k, 1], shear[k, 2])
         r += 1
         if state[k] == DEAD:  # recorded: an erased slot carries no force
             shear[k, 0] = 0.0
@@ -202,17 +203,7 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
         return
     a = ia[k]
     b = ib[k]
-    ra = radius[a]
-    rb = radius[b]
-    dx = pos[b, 0] - pos[a, 0]
-    dy = pos[b, 1] - pos[a, 1]
-    dz = pos[b, 2] - pos[a, 2]
-    dist = np.sqrt(dx * dx + dy * dy + dz * dz)
-    inv = 1.0 / dist  # one division on the critical path instead of four
-    nx = dx * inv
-    ny = dy * inv
-    nz = dz * inv
-    pen = ra + rb - dist
+    ra, rb, inv, nx, ny, nz, pen = _pair_geometry(a, b, pos, radius)
     d = pen - init_d[k]
     knk, ksk = pair_stiffness(ra, rb, young, poisson)
     bonded = st == BONDED
@@ -599,8 +590,8 @@ def run_steps(n_steps, step0, resume, n_act, n_bonds, n_csr,
             n_broken = interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
                                           radius, dt, mat, step0 + s, n_bonds, broken_mode, broken_step, fn, pen)
             if n_broken > 0:
-                r = record_cracks(step0 + s, n_bonds, broken_step, ia, ib, state, init_d, shear, pos, radius, mat,
-                                  n_cracks[0], crack_bond, crack_point, crack_normal, crack_energy)
+                r = record_cracks(step0 + s, n_broken, n_bonds, broken_step, ia, ib, state, init_d, shear, pos,
+                                  radius, mat, n_cracks[0], crack_bond, crack_point, crack_normal, crack_energy)
                 if r < 0:
                     return s, GROW_CRACKS, n_act
                 n_cracks[0] = r
@@ -658,12 +649,15 @@ def _cracks(sc):
     return (sc.n_cracks, sc.crack_bond, sc.crack_point, sc.crack_normal, sc.crack_energy)
 
 
-def record_step_cracks(sc, step):
-    """Records of the bonds broken at ``step`` into the crack log of ``sc`` (grown as needed)."""
+def record_step_cracks(sc, step, n_new=None):
+    """Records of the ``n_new`` bonds broken at ``step`` (counted here if not given) into the crack log
+    of ``sc`` (grown as needed)."""
+    if n_new is None:
+        n_new = int(np.count_nonzero(sc.broken_step[: sc.n_bonds] == step))
     while True:
-        r = record_cracks(step, sc.n_bonds, sc.broken_step, sc.ia, sc.ib, sc.state, sc.init_d, sc.shear, sc.pos,
-                          sc.radius, sc.mat, int(sc.n_cracks[0]), sc.crack_bond, sc.crack_point, sc.crack_normal,
-                          sc.crack_energy)
+        r = record_cracks(step, n_new, sc.n_bonds, sc.broken_step, sc.ia, sc.ib, sc.state, sc.init_d, sc.shear,
+                          sc.pos, sc.radius, sc.mat, int(sc.n_cracks[0]), sc.crack_bond, sc.crack_point,
+                          sc.crack_normal, sc.crack_energy)
         if r >= 0:
             sc.n_cracks[0] = r
             return
@@ -689,7 +683,7 @@ def compute_forces(sc, step=0):
                                   sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
                                   sc.broken_mode, sc.broken_step, sc.fn, sc.pen)
     if n_broken:
-        record_step_cracks(sc, step)
+        record_step_cracks(sc, step, n_broken)
     gather_forces(sc.n, sc.ptr, sc.ent, sc.fn, sc.shear, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
     if sc.n_act > sc.n_csr:
         add_tail_forces(sc.n_csr, sc.n_act, sc.ia, sc.ib, sc.fn, sc.shear, sc.normal, sc.pen, sc.radius, sc.f, sc.t)
