@@ -200,7 +200,9 @@ def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt
         wb = ww[3 * i0:3 * i1]
         rb = pr[3 * i0:3 * i1]
         xb = fx[6 * i0:6 * i1]
-        eb = fe[3 * i0:3 * i1] if has_ext else fe[:0]
+        if has_ext:  # F + F_ext first, in a pass of its own: a select in the loop below kept
+            # LLVM from vectorising it on some machines (8x slower beyond L2 on a Zen 3)
+            fb = fb + fe[3 * i0:3 * i1]
         mb = mass[i0:i1]
         ib = inertia[i0:i1]
         db = np.empty(i1 - i0)
@@ -210,9 +212,8 @@ def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt
             d2 = 0.0
             for c in range(3):
                 j = 3 * i + c
-                fc = fb[j] + eb[j] if has_ext else fb[j]
                 v0 = vb[j]
-                v1 = v0 + dt * damped_acceleration(fc, m, v0, dt, damping)
+                v1 = v0 + dt * damped_acceleration(fb[j], m, v0, dt, damping)
                 v = v0 if xb[6 * i + c] != 0 else v1
                 vb[j] = v
                 x = pb[j] + dt * v
