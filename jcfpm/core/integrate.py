@@ -80,19 +80,21 @@ def gather_forces(n, ptr, ent, fn, shear, normal, pen, radius, f_out, t_out):
         ty = 0.0
         tz = 0.0
         ri = radius[i]
-        for e in range(ptr[i], ptr[i + 1]):
+        # unsigned indices: numba adds no negative-index wrap-around to the loads they address
+        for e in range(np.uint64(ptr[i]), np.uint64(ptr[i + 1])):
             k = ent[e]
             # the two sides written out in full: one branch per entry, not a select per component
             # (20 % faster on the 1.17 M-sphere scene, whose reduction is bound by its scattered loads)
             if k >= 0:
-                nx = normal[k, 0]
-                ny = normal[k, 1]
-                nz = normal[k, 2]
-                fk = fn[k]
-                gx = -(fk * nx + shear[k, 0])
-                gy = -(fk * ny + shear[k, 1])
-                gz = -(fk * nz + shear[k, 2])
-                arm = ri - 0.5 * pen[k]
+                u = np.uint64(k)
+                nx = normal[u, 0]
+                ny = normal[u, 1]
+                nz = normal[u, 2]
+                fk = fn[u]
+                gx = -(fk * nx + shear[u, 0])
+                gy = -(fk * ny + shear[u, 1])
+                gz = -(fk * nz + shear[u, 2])
+                arm = ri - 0.5 * pen[u]
                 # torque = arm n x (-f); here g = -f
                 tx += arm * (ny * gz - nz * gy)
                 ty += arm * (nz * gx - nx * gz)
@@ -101,15 +103,15 @@ def gather_forces(n, ptr, ent, fn, shear, normal, pen, radius, f_out, t_out):
                 fy += gy
                 fz += gz
             else:
-                k = -k - 1
-                nx = normal[k, 0]
-                ny = normal[k, 1]
-                nz = normal[k, 2]
-                fk = fn[k]
-                gx = -(fk * nx + shear[k, 0])
-                gy = -(fk * ny + shear[k, 1])
-                gz = -(fk * nz + shear[k, 2])
-                arm = ri - 0.5 * pen[k]
+                u = np.uint64(-k - 1)
+                nx = normal[u, 0]
+                ny = normal[u, 1]
+                nz = normal[u, 2]
+                fk = fn[u]
+                gx = -(fk * nx + shear[u, 0])
+                gy = -(fk * ny + shear[u, 1])
+                gz = -(fk * nz + shear[u, 2])
+                arm = ri - 0.5 * pen[u]
                 tx += arm * (ny * gz - nz * gy)
                 ty += arm * (nz * gx - nx * gz)
                 tz += arm * (nx * gy - ny * gx)

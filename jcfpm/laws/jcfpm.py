@@ -379,9 +379,10 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 idx[nl] = k
                 nl += state[k] != DEAD
             for c in range(nl):
-                k = idx[c]
-                a = ia[k]
-                b = ib[k]
+                # unsigned indices: numba adds no negative-index wrap-around to the loads they address
+                k = np.uint64(idx[c])
+                a = np.uint64(ia[k])
+                b = np.uint64(ib[k])
                 ra = radius[a]
                 rb = radius[b]
                 bra[c] = ra
@@ -460,6 +461,21 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 bfn[c] = fn
                 bpen[c] = pen
             # phase 3 (scalar): results back into the interaction arrays; the rare ones by the whole law
+            n_rare = 0
+            for c in range(nl):
+                n_rare += rare[c]
+            if n_rare == 0 and nl == k1 - k0:  # the common chunk: stores to consecutive slots
+                for c in range(nl):
+                    k = k0 + c
+                    shear[k, 0] = bsx[c]
+                    shear[k, 1] = bsy[c]
+                    shear[k, 2] = bsz[c]
+                    normal[k, 0] = bnx[c]
+                    normal[k, 1] = bny[c]
+                    normal[k, 2] = bnz[c]
+                    fn_out[k] = bfn[c]
+                    pen_out[k] = bpen[c]
+                continue
             for c in range(nl):
                 k = idx[c]
                 if rare[c] != 0:
@@ -468,14 +484,15 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                     if k < n_bonds and broken_step[k] == step:
                         n_broken += 1
                     continue
-                shear[k, 0] = bsx[c]
-                shear[k, 1] = bsy[c]
-                shear[k, 2] = bsz[c]
-                normal[k, 0] = bnx[c]
-                normal[k, 1] = bny[c]
-                normal[k, 2] = bnz[c]
-                fn_out[k] = bfn[c]
-                pen_out[k] = bpen[c]
+                u = np.uint64(k)
+                shear[u, 0] = bsx[c]
+                shear[u, 1] = bsy[c]
+                shear[u, 2] = bsz[c]
+                normal[u, 0] = bnx[c]
+                normal[u, 1] = bny[c]
+                normal[u, 2] = bnz[c]
+                fn_out[u] = bfn[c]
+                pen_out[u] = bpen[c]
         broken[blk] = n_broken
     return broken.sum()
 
