@@ -49,6 +49,28 @@ def _kinetic(sc, v):
     return 0.5 * np.sum(sc.mass * np.sum(v ** 2, axis=1)) + 0.5 * np.sum(sc.inertia * np.sum(sc.angvel ** 2, axis=1))
 
 
+def test_leapfrog_adds_external_forces_as_if_summed_into_the_contact_forces():
+    """``has_ext``: F_ext is added to F before the damped update, bit for bit as if F held F + F_ext;
+    over more spheres than one block, with damping and a blocked degree of freedom."""
+    n = integrate.SPHERE_BLOCK + 37
+    rng = np.random.default_rng(2)
+    f, t, f_ext = rng.normal(size=(n, 3)), rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    fixed = np.zeros((n, 6), dtype=np.uint8)
+    fixed[::7, 2] = 1
+    start = [rng.normal(size=(n, 3)) * s for s in (1e-3, 1e-2, 1.0)]  # pos, vel, angvel
+    mass, inertia = rng.uniform(1.0, 2.0, n), rng.uniform(0.1, 0.2, n)
+    out = []
+    f0 = f.copy()
+    for force, ext, has in ((f, f_ext, True), (f + f_ext, np.zeros((0, 3)), False)):
+        pos, vel, w = (a.copy() for a in start)
+        mx = integrate.leapfrog(n, force, t, pos, vel, w, mass, inertia, fixed, ext, has, 1e-3, 0.4, start[0])
+        out.append((pos, vel, w, mx))
+    for a, b in zip(out[0], out[1]):
+        assert np.array_equal(a, b)
+    assert not np.array_equal(out[0][1], start[1])  # the step moved them
+    assert np.array_equal(f, f0)  # the contact forces themselves are left as they were
+
+
 def test_undamped_bonded_pair_conserves_energy():
     p = validate_params(dict(damping=0.0, dt_safety=0.05))
     sc = Scene(np.array([[0.0, 0, 0], [2 * R, 0, 0]]), np.array([R, R]), p, spatial_sort=False)

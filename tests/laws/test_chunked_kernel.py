@@ -94,6 +94,24 @@ def test_chunked_law_is_bitwise_the_one_interaction_law(softening):
         assert np.any(single["dmax"][: sc.n_act] != start["dmax"][: sc.n_act])  # the softening branch ran
 
 
+def test_chunked_law_with_every_slot_live_and_elastic():
+    """Chunks with no erased slot and no interaction off the common case (the write-back's fast path,
+    stores to consecutive slots): the small specimen barely strained, every bond live and elastic."""
+    pos, rad, _ = read_packing(PACK)
+    sc = Scene(pos, rad, validate_params(dict(yade_compat=True)))
+    rng = np.random.default_rng(5)
+    sc.pos += rng.uniform(-2e-4, 2e-4, sc.pos.shape) * float(rad.mean())
+    sc.vel[:] = rng.normal(0.0, 1e-3, sc.vel.shape)
+    sc.angvel[:] = rng.normal(0.0, 1.0, sc.angvel.shape)
+    sc.grow_crack_log(sc.n_bonds)
+    assert sc.n_act > 4 * contact.CHUNK and np.all(sc.state[: sc.n_act] == contact.BONDED)
+    start, chunked, single = _both_ways(sc, step=1)
+    assert np.all(single["state"][: sc.n_act] == contact.BONDED)  # nothing broke: every chunk the common one
+    assert np.count_nonzero(single["fn"][: sc.n_act]) > sc.n_act // 2
+    for k in OUT:
+        assert np.array_equal(chunked[k], single[k], equal_nan=True), k
+
+
 def test_chunked_law_handles_chunk_and_block_edges():
     """Interaction counts that end inside a chunk and inside a block give the one-by-one result too."""
     for n_act in (1, contact.CHUNK - 1, contact.CHUNK + 1, contact.CHUNK * contact.BLOCK_CHUNKS + 5):
