@@ -49,8 +49,8 @@ def job_table(clone):
 
 
 def two_thread_runs(clone):
-    """The simulate jobs Snakemake gave more than one thread (from the jobs' log of ``--printshellcmds``-free
-    runs: the ``threads:`` line of each job's announcement in the Snakemake log)."""
+    """The simulate jobs Snakemake gave more than one thread: from each job's announcement in the newest
+    Snakemake log (its ``threads:`` line, or ``cpus_per_task=`` among its resources)."""
     log = max((clone / ".snakemake" / "log").glob("*.snakemake.log"), key=os.path.getmtime, default=None)
     if log is None:
         return []
@@ -61,9 +61,37 @@ def two_thread_runs(clone):
             rule, wc = s.split()[1].rstrip(":"), None
         elif s.startswith("wildcards:"):
             wc = s[len("wildcards:"):].strip()
-        elif s.startswith("threads:") and rule == "simulate" and int(s.split()[1]) > 1:
-            out.append(wc)
+        elif rule == "simulate" and wc is not None:
+            n = None
+            if s.startswith("threads:"):
+                n = int(s.split()[1])
+            elif s.startswith("resources:") and "cpus_per_task=" in s:
+                n = int(s.split("cpus_per_task=")[1].split(",")[0])
+            if n is not None and n > 1 and wc not in out:
+                out.append(wc)
     return out
+
+
+def collect(clone, wall, cmd, commit, load0):
+    """The JSON record of a finished run in ``clone``."""
+    jobs = job_table(clone)
+    per_rule = {}
+    for j in jobs:
+        r = per_rule.setdefault(j["rule"], dict(jobs=0, s=0.0))
+        r["jobs"] += 1
+        r["s"] = round(r["s"] + j["s"], 2)
+    h, rem = divmod(wall, 3600)
+    m, s = divmod(rem, 60)
+    return dict(command=" ".join(cmd) + f" (clean clone of {commit}, fresh numba cache)", commit=commit,
+                machine=dict(cpu=platform.processor() or platform.machine(), cores=os.cpu_count()),
+                load_start=load0, load_end=os.getloadavg()[0], wall=f"{int(h)}:{int(m):02d}:{s:05.2f}",
+                wall_s=round(wall, 1), jobs_with_benchmark=len(jobs),
+                simulate_runs=per_rule.get("simulate", {}).get("jobs", 0),
+                packings=per_rule.get("pack", {}).get("jobs", 0), per_rule_job_seconds=per_rule,
+                two_thread_runs=two_thread_runs(clone),
+                jobs_by_time=sorted(jobs, key=lambda j: -j["s"]),
+                note="benchmark tsv of each job (Snakemake 'benchmark:'); rules without one (aggregate, figures, "
+                     "report, crack figures, packing slices) are in the wall time only")
 
 
 def main():
@@ -101,27 +129,11 @@ def main():
     if proc.returncode != 0:
         print(proc.stdout[-4000:])
         sys.exit(f"snakemake failed (exit {proc.returncode}); its output: {work / 'snakemake.log'}")
-    jobs = job_table(clone)
-    per_rule = {}
-    for j in jobs:
-        r = per_rule.setdefault(j["rule"], dict(jobs=0, s=0.0))
-        r["jobs"] += 1
-        r["s"] = round(r["s"] + j["s"], 2)
-    h, rem = divmod(wall, 3600)
-    m, s = divmod(rem, 60)
-    res = dict(command=" ".join(cmd) + f" (clean clone of {commit}, fresh numba cache)", commit=commit,
-               machine=dict(cpu=platform.processor() or platform.machine(), cores=os.cpu_count()),
-               load_start=load0, load_end=os.getloadavg()[0], wall=f"{int(h)}:{int(m):02d}:{s:05.2f}",
-               wall_s=round(wall, 1), jobs_with_benchmark=len(jobs),
-               simulate_runs=per_rule.get("simulate", {}).get("jobs", 0),
-               packings=per_rule.get("pack", {}).get("jobs", 0), per_rule_job_seconds=per_rule,
-               two_thread_runs=two_thread_runs(clone),
-               jobs_by_time=sorted(jobs, key=lambda j: -j["s"]),
-               note="benchmark tsv of each job (Snakemake 'benchmark:'); rules without one (aggregate, figures, "
-                    "report, crack figures, packing slices) are in the wall time only")
+    res = collect(clone, wall, cmd, commit, load0)
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     Path(a.out).write_text(json.dumps(res, indent=1))
-    print(f"wall {res['wall']} ({wall:.0f} s), {len(jobs)} jobs with a benchmark file; wrote {a.out}")
+    print(f"wall {res['wall']} ({wall:.0f} s), {res['jobs_with_benchmark']} jobs with a benchmark file; "
+          f"wrote {a.out}")
     if not a.keep:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -179,8 +179,10 @@ def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt
 
     Branch-free over the spheres of a block, on flat views of the (n, 3) arrays, so that LLVM
     vectorises it (a blocked degree of freedom keeps its velocity by a select); the largest
-    displacement is taken in a second, scalar loop per block.  The arithmetic per component is
-    the scalar form's, bit for bit: ``v += dt a`` unless blocked, ``x += dt v``."""
+    displacement is taken in a second, scalar loop per block.  With ``has_ext`` the block's
+    ``F + F_ext`` is summed first, into a block array of its own (``f`` itself is left as it was).
+    The arithmetic per component is the scalar form's, bit for bit: ``v += dt a`` unless blocked,
+    ``x += dt v``."""
     ff = f.reshape(-1)
     tt = t.reshape(-1)
     pp = pos.reshape(-1)
