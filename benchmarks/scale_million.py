@@ -21,12 +21,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from _measure import machine
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -89,7 +90,7 @@ def main(argv=None):
     mid = sorted(repeats, key=lambda r: r["cost_ratio"])[(len(repeats) - 1) // 2]  # the median repeat
     thesis, million = mid["thesis"], mid["million"]
     per_sphere = statistics.median(r["bytes_per_sphere_above_tiny"] for r in repeats)
-    res = dict(cpu=platform.processor() or platform.machine(), threads=1, load_start=load0, load_end=os.getloadavg()[0],
+    res = dict(machine=machine(), threads=1, load_start=load0, load_end=os.getloadavg()[0],
                wall_s=time.time() - t0, thesis=thesis, million=million, tiny_peak_rss_mib=tiny_rss,
                cost_ratio=statistics.median(r["cost_ratio"] for r in repeats),
                bytes_per_sphere_above_tiny=per_sphere, repeats=repeats,

@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import shutil
 import statistics
 import subprocess
@@ -33,6 +32,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from _measure import machine
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -100,7 +101,7 @@ def main(argv=None):
                   f"whole {reps[-1]['whole_ratio']:.2f}x, load {reps[-1]['load']:.1f}", flush=True)
     med = lambda key, code=None: statistics.median(r[code][key] if code else r[key] for r in reps)  # noqa: E731
     res = dict(packing=str(a.packing), n_particles=reps[0]["jcfpm"]["n"], short=a.short, long=a.long,
-               repeats=a.repeats, jcfpm_threads=a.threads, cpu=platform.processor() or platform.machine(),
+               repeats=a.repeats, jcfpm_threads=a.threads, machine=machine(),
                load_start=load0, load_end=load(),
                yade_steady_Mps=med("steady", "yade") / 1e6, jcfpm_steady_Mps=med("steady", "jcfpm") / 1e6,
                yade_whole_Mps=med("whole", "yade") / 1e6, jcfpm_whole_Mps=med("whole", "jcfpm") / 1e6,

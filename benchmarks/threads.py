@@ -16,6 +16,8 @@ import sys
 import time
 from pathlib import Path
 
+from _measure import machine
+
 HERE = Path(__file__).resolve().parent
 PACK = HERE.parent.parent / "shared" / "reference" / "yade" / "pack_random_r1.25mm.txt"
 WORKER = """
@@ -51,7 +53,8 @@ def main(argv=None):
                   flush=True)
     med = {k: statistics.median(r["pss"] for r in v) for k, v in runs.items()}
     same = all(r["stress"] == runs[1][0]["stress"] for v in runs.values() for r in v)
-    out = dict(packing=PACK.name, max_strain=a.max_strain, repeats=a.repeats, load_average=os.getloadavg(),
+    out = dict(machine=machine(), packing=PACK.name, max_strain=a.max_strain, repeats=a.repeats,
+               load_average=os.getloadavg(),
                threading_layer=runs[1][0]["layer"], date=time.strftime("%Y-%m-%d %H:%M"),
                median_particle_steps_per_s={str(k): v for k, v in med.items()},
                speedup=med[a.threads] / med[1], bitwise_identical_curves=same,

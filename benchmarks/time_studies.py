@@ -22,13 +22,14 @@ import argparse
 import csv
 import json
 import os
-import platform
 import shutil
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from _measure import machine
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -83,7 +84,7 @@ def collect(clone, wall, cmd, commit, load0):
     h, rem = divmod(wall, 3600)
     m, s = divmod(rem, 60)
     return dict(command=" ".join(cmd) + f" (clean clone of {commit}, fresh numba cache)", commit=commit,
-                machine=dict(cpu=platform.processor() or platform.machine(), cores=os.cpu_count()),
+                machine=machine(),
                 load_start=load0, load_end=os.getloadavg()[0], wall=f"{int(h)}:{int(m):02d}:{s:05.2f}",
                 wall_s=round(wall, 1), jobs_with_benchmark=len(jobs),
                 simulate_runs=per_rule.get("simulate", {}).get("jobs", 0),
