@@ -32,7 +32,7 @@ def read_rss(rss_file, fallback):
 
 def machine():
     """What the timings ran on: CPU model, the CPU LLVM compiles for, cores, L2 per core and L3 [KiB],
-    Python and numba versions (read from /proc and /sys where there is one; None where not)."""
+    the operating system, Python and numba versions (read from /proc and /sys where there is one; None where not)."""
     import platform
 
     def cache_kib(index):
@@ -58,4 +58,4 @@ def machine():
         llvm_cpu = numba_version = None
     return dict(cpu_model=model or platform.processor() or platform.machine(), llvm_cpu=llvm_cpu,
                 cores=os.cpu_count(), l2_kib_per_core=cache_kib(2), l3_kib=cache_kib(3),
-                python=platform.python_version(), numba=numba_version)
+                platform=platform.platform(), python=platform.python_version(), numba=numba_version)

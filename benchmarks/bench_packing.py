@@ -13,12 +13,13 @@ NUMBA_NUM_THREADS to fix the thread count (recorded in the JSON).
 import argparse
 import json
 import os
-import platform
 import resource
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from _measure import machine
 
 HERE = Path(__file__).resolve().parent
 RESULT = HERE / "results" / "bench_packing.json"
@@ -72,9 +73,7 @@ def main():
               flush=True)
     RESULT.parent.mkdir(parents=True, exist_ok=True)
     RESULT.write_text(json.dumps(dict(
-        machine=dict(platform=platform.platform(), processor=platform.processor(),
-                     cpus=os.cpu_count(), numba_num_threads=env["NUMBA_NUM_THREADS"],
-                     python=platform.python_version()),
+        machine=dict(machine(), numba_num_threads=env["NUMBA_NUM_THREADS"]),
         date=time.strftime("%Y-%m-%d %H:%M:%S"), cases=rows), indent=1))
     print(f"wrote {RESULT}")
 

@@ -20,11 +20,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import sys
 import time
 from pathlib import Path
+
+from _measure import machine
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -214,8 +215,7 @@ def main(argv=None):
     gather_bytes = (2 * (4 + 8 + 24 + 24 + 8) * m + n * (8 + 8 + 48 + 48)) / n  # per sphere
     leap_bytes = 48 + 2 * (24 * 3) + 8 + 8 + 1 + 24  # f,t; pos,vel,angvel r/w; m, I, fixed, pos_ref
     res = dict(
-        machine=dict(platform=platform.platform(), processor=platform.processor(), cpus=os.cpu_count(),
-                     load_average_1min=os.getloadavg()[0], numba=numba.__version__,
+        machine=dict(machine(), load_average_1min=os.getloadavg()[0],
                      note="2-core machine shared with other work: medians of repeats"),
         packing=Path(a.packing).name, n_particles=n, interactions_slots=m, interactions_live=live,
         bonds_initial=sc.n_bonds, threads=numba.get_num_threads(), preload_steps=a.preload_steps,

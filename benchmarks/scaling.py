@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import shutil
 import statistics
 import subprocess
@@ -32,7 +31,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _measure import proc_status_mb, read_rss, timed_cmd  # noqa: E402
+from _measure import machine, proc_status_mb, read_rss, timed_cmd  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -239,8 +238,7 @@ def main(argv=None):
             mem.setdefault(m, {})["bytes_per_sphere_slope"] = (
                 (sel[-1]["peak_rss_child_mb"] - sel[0]["peak_rss_child_mb"]) * 2**20 / (sel[-1]["n"] - sel[0]["n"]))
     summary["memory_0.5mm"] = mem
-    doc = dict(machine=dict(platform=platform.platform(), cpus=os.cpu_count(), python=platform.python_version(),
-                            note="2-core machine shared with other work: absolute times are noisy"),
+    doc = dict(machine=dict(machine(), note="2-core machine shared with other work: absolute times are noisy"),
                date=time.strftime("%Y-%m-%d %H:%M:%S"), steps=a.steps, runs=rows, summary=summary)
     if not a.no_compile:
         doc["compile"] = compile_time(work)

@@ -25,7 +25,6 @@ import argparse
 import json
 import math
 import os
-import platform
 import shutil
 import subprocess
 import sys
@@ -34,7 +33,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _measure import proc_status_mb, read_rss, timed_cmd  # noqa: E402
+from _measure import machine, proc_status_mb, read_rss, timed_cmd  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -275,8 +274,7 @@ def main(argv=None):
     out = results / "yade_side_by_side.json"
     doc = json.loads(out.read_text()) if out.exists() else {}
     doc.setdefault("cases", {})[name] = case
-    doc["machine"] = dict(platform=platform.platform(), processor=platform.processor(), cpus=os.cpu_count(),
-                          python=platform.python_version(),
+    doc["machine"] = dict(machine(),
                           note="2-core machine shared with other work: wall times are noisy")
     primary = doc["cases"].get("g1.45", case)
     for k in ("rel_diff_initial_slope", "rel_diff_ucs", "rel_diff_strain_at_peak", "speed_ratio_one_thread",
