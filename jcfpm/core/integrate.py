@@ -71,7 +71,12 @@ def link_candidates(cand_a, cand_b, ptr, ent, ia, ib, state):
 def gather_forces(n, ptr, ent, fn, shear, normal, pen, radius, f_out, t_out):
     """Sum interaction forces and torques onto spheres (fixed order, see module doc).  The force of
     interaction k on its sphere b is ``fn[k] normal[k] + shear[k]`` (normal and tangential parts, as
-    the law leaves them; 0 on an erased slot), on a its opposite."""
+    the law leaves them; 0 on an erased slot), on a its opposite.  ``normal`` and ``shear`` are read
+    through flat views (index 3 k + c): no stride to multiply by per load."""
+    nn = normal.reshape(-1)
+    ss = shear.reshape(-1)
+    one = np.uint64(1)
+    two = np.uint64(2)
     for i in prange(n):
         fx = 0.0
         fy = 0.0
@@ -87,13 +92,14 @@ def gather_forces(n, ptr, ent, fn, shear, normal, pen, radius, f_out, t_out):
             # (20 % faster on the 1.17 M-sphere scene, whose reduction is bound by its scattered loads)
             if k >= 0:
                 u = np.uint64(k)
-                nx = normal[u, 0]
-                ny = normal[u, 1]
-                nz = normal[u, 2]
+                u3 = np.uint64(3) * u
+                nx = nn[u3]
+                ny = nn[u3 + one]
+                nz = nn[u3 + two]
                 fk = fn[u]
-                gx = -(fk * nx + shear[u, 0])
-                gy = -(fk * ny + shear[u, 1])
-                gz = -(fk * nz + shear[u, 2])
+                gx = -(fk * nx + ss[u3])
+                gy = -(fk * ny + ss[u3 + one])
+                gz = -(fk * nz + ss[u3 + two])
                 arm = ri - 0.5 * pen[u]
                 # torque = arm n x (-f); here g = -f
                 tx += arm * (ny * gz - nz * gy)
@@ -104,13 +110,14 @@ def gather_forces(n, ptr, ent, fn, shear, normal, pen, radius, f_out, t_out):
                 fz += gz
             else:
                 u = np.uint64(-k - 1)
-                nx = normal[u, 0]
-                ny = normal[u, 1]
-                nz = normal[u, 2]
+                u3 = np.uint64(3) * u
+                nx = nn[u3]
+                ny = nn[u3 + one]
+                nz = nn[u3 + two]
                 fk = fn[u]
-                gx = -(fk * nx + shear[u, 0])
-                gy = -(fk * ny + shear[u, 1])
-                gz = -(fk * nz + shear[u, 2])
+                gx = -(fk * nx + ss[u3])
+                gy = -(fk * ny + ss[u3 + one])
+                gz = -(fk * nz + ss[u3 + two])
                 arm = ri - 0.5 * pen[u]
                 tx += arm * (ny * gz - nz * gy)
                 ty += arm * (nz * gx - nx * gz)

@@ -324,17 +324,28 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
 
     How (bit for bit the arithmetic of :func:`_law_one`, which states the law once): the
     interactions go in chunks of :data:`CHUNK`.  Phase 1 (scalar) lists the chunk's live
-    interactions and gathers their spheres' data and their own state into contiguous buffers;
+    interactions and gathers their spheres' data and their own state into contiguous buffers
+    (a chunk with every slot live, the common case, copies its own state in one vectorised pass);
     phase 2 evaluates the common case (elastic, below the cap, nothing erased) branch-free on
     the buffers, which LLVM vectorises (AVX2: 4 interactions at a time; IEEE operations give the
     same bits in vector and scalar form, and ``fastmath`` stays off) and flags the rest; phase 3
-    writes the results back, and hands every flagged interaction to :func:`_law_one`, whose
-    inputs phase 2 left untouched.  Each thread takes whole blocks of :data:`BLOCK_CHUNKS` chunks.
+    writes the results back (a common chunk in one vectorised pass), and hands every flagged
+    interaction to :func:`_law_one`, whose inputs phase 2 left untouched.  The (m, 3) and (n, 3)
+    arrays are read through flat views with unsigned indices: the scalar passes then compute no
+    strides and no negative-index wrap-around, and LLVM vectorises the consecutive copies (on a
+    Zen 4 the law went from about 22 to 17 ns per interaction, docs/performance.md).  Each thread
+    takes whole blocks of :data:`BLOCK_CHUNKS` chunks.
     """
     young, poisson, t_strength, cohesion, tan_b, tan_c, zeta, keep_phi_b = mat
     per_block = BLOCK_CHUNKS * CHUNK
     n_blocks = (n_act + per_block - 1) // per_block
     broken = np.zeros(n_blocks, dtype=np.int64)  # bonds broken per block
+    # flat views of the (n, 3) and (m, 3) arrays: index 3 i + c, no strides to multiply by
+    pp = pos.reshape(-1)
+    vv = vel.reshape(-1)
+    ww = angvel.reshape(-1)
+    ss = shear.reshape(-1)
+    oo = normal.reshape(-1)
     for blk in prange(n_blocks):
         n_broken = 0
         buf = np.empty((_ROWS, CHUNK))
@@ -387,32 +398,52 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 rb = radius[b]
                 bra[c] = ra
                 brb[c] = rb
-                bdx[c] = pos[b, 0] - pos[a, 0]
-                bdy[c] = pos[b, 1] - pos[a, 1]
-                bdz[c] = pos[b, 2] - pos[a, 2]
-                bvx[c] = vel[b, 0] - vel[a, 0]
-                bvy[c] = vel[b, 1] - vel[a, 1]
-                bvz[c] = vel[b, 2] - vel[a, 2]
-                wa0 = angvel[a, 0]
-                wa1 = angvel[a, 1]
-                wa2 = angvel[a, 2]
-                wb0 = angvel[b, 0]
-                wb1 = angvel[b, 1]
-                wb2 = angvel[b, 2]
+                a3 = np.uint64(3) * a
+                b3 = np.uint64(3) * b
+                bdx[c] = pp[b3] - pp[a3]
+                bdy[c] = pp[b3 + np.uint64(1)] - pp[a3 + np.uint64(1)]
+                bdz[c] = pp[b3 + np.uint64(2)] - pp[a3 + np.uint64(2)]
+                bvx[c] = vv[b3] - vv[a3]
+                bvy[c] = vv[b3 + np.uint64(1)] - vv[a3 + np.uint64(1)]
+                bvz[c] = vv[b3 + np.uint64(2)] - vv[a3 + np.uint64(2)]
+                wa0 = ww[a3]
+                wa1 = ww[a3 + np.uint64(1)]
+                wa2 = ww[a3 + np.uint64(2)]
+                wb0 = ww[b3]
+                wb1 = ww[b3 + np.uint64(1)]
+                wb2 = ww[b3 + np.uint64(2)]
                 bwx[c] = wa0 + wb0
                 bwy[c] = wa1 + wb1
                 bwz[c] = wa2 + wb2
                 bqx[c] = rb * wb0 + ra * wa0
                 bqy[c] = rb * wb1 + ra * wa1
                 bqz[c] = rb * wb2 + ra * wa2
-                bst[c] = state[k]
-                bid[c] = init_d[k]
-                bs0[c] = shear[k, 0]
-                bs1[c] = shear[k, 1]
-                bs2[c] = shear[k, 2]
-                bo0[c] = normal[k, 0]
-                bo1[c] = normal[k, 1]
-                bo2[c] = normal[k, 2]
+            if nl == k1 - k0:  # every slot live: the interactions' own data are consecutive
+                sv = ss[3 * k0:3 * k1]
+                ov = oo[3 * k0:3 * k1]
+                stv = state[k0:k1]
+                idv = init_d[k0:k1]
+                for c in range(nl):
+                    bst[c] = stv[c]
+                    bid[c] = idv[c]
+                    bs0[c] = sv[3 * c]
+                    bs1[c] = sv[3 * c + 1]
+                    bs2[c] = sv[3 * c + 2]
+                    bo0[c] = ov[3 * c]
+                    bo1[c] = ov[3 * c + 1]
+                    bo2[c] = ov[3 * c + 2]
+            else:
+                for c in range(nl):
+                    k = np.uint64(idx[c])
+                    k3 = np.uint64(3) * k
+                    bst[c] = state[k]
+                    bid[c] = init_d[k]
+                    bs0[c] = ss[k3]
+                    bs1[c] = ss[k3 + np.uint64(1)]
+                    bs2[c] = ss[k3 + np.uint64(2)]
+                    bo0[c] = oo[k3]
+                    bo1[c] = oo[k3 + np.uint64(1)]
+                    bo2[c] = oo[k3 + np.uint64(2)]
             # phase 2 (vectorised): the law's common case on every live interaction of the chunk
             for c in range(nl):
                 st = bst[c]
@@ -465,16 +496,19 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
             for c in range(nl):
                 n_rare += rare[c]
             if n_rare == 0 and nl == k1 - k0:  # the common chunk: stores to consecutive slots
+                sv = ss[3 * k0:3 * k1]
+                ov = oo[3 * k0:3 * k1]
+                fv = fn_out[k0:k1]
+                pv = pen_out[k0:k1]
                 for c in range(nl):
-                    k = k0 + c
-                    shear[k, 0] = bsx[c]
-                    shear[k, 1] = bsy[c]
-                    shear[k, 2] = bsz[c]
-                    normal[k, 0] = bnx[c]
-                    normal[k, 1] = bny[c]
-                    normal[k, 2] = bnz[c]
-                    fn_out[k] = bfn[c]
-                    pen_out[k] = bpen[c]
+                    sv[3 * c] = bsx[c]
+                    sv[3 * c + 1] = bsy[c]
+                    sv[3 * c + 2] = bsz[c]
+                    ov[3 * c] = bnx[c]
+                    ov[3 * c + 1] = bny[c]
+                    ov[3 * c + 2] = bnz[c]
+                    fv[c] = bfn[c]
+                    pv[c] = bpen[c]
                 continue
             for c in range(nl):
                 k = idx[c]
