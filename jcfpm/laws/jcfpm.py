@@ -346,6 +346,8 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     ww = angvel.reshape(-1)
     ss = shear.reshape(-1)
     oo = normal.reshape(-1)
+    one = np.uint64(1)
+    two = np.uint64(2)
     for blk in prange(n_blocks):
         n_broken = 0
         buf = np.empty((_ROWS, CHUNK))
@@ -401,17 +403,17 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 a3 = np.uint64(3) * a
                 b3 = np.uint64(3) * b
                 bdx[c] = pp[b3] - pp[a3]
-                bdy[c] = pp[b3 + np.uint64(1)] - pp[a3 + np.uint64(1)]
-                bdz[c] = pp[b3 + np.uint64(2)] - pp[a3 + np.uint64(2)]
+                bdy[c] = pp[b3 + one] - pp[a3 + one]
+                bdz[c] = pp[b3 + two] - pp[a3 + two]
                 bvx[c] = vv[b3] - vv[a3]
-                bvy[c] = vv[b3 + np.uint64(1)] - vv[a3 + np.uint64(1)]
-                bvz[c] = vv[b3 + np.uint64(2)] - vv[a3 + np.uint64(2)]
+                bvy[c] = vv[b3 + one] - vv[a3 + one]
+                bvz[c] = vv[b3 + two] - vv[a3 + two]
                 wa0 = ww[a3]
-                wa1 = ww[a3 + np.uint64(1)]
-                wa2 = ww[a3 + np.uint64(2)]
+                wa1 = ww[a3 + one]
+                wa2 = ww[a3 + two]
                 wb0 = ww[b3]
-                wb1 = ww[b3 + np.uint64(1)]
-                wb2 = ww[b3 + np.uint64(2)]
+                wb1 = ww[b3 + one]
+                wb2 = ww[b3 + two]
                 bwx[c] = wa0 + wb0
                 bwy[c] = wa1 + wb1
                 bwz[c] = wa2 + wb2
@@ -439,11 +441,11 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                     bst[c] = state[k]
                     bid[c] = init_d[k]
                     bs0[c] = ss[k3]
-                    bs1[c] = ss[k3 + np.uint64(1)]
-                    bs2[c] = ss[k3 + np.uint64(2)]
+                    bs1[c] = ss[k3 + one]
+                    bs2[c] = ss[k3 + two]
                     bo0[c] = oo[k3]
-                    bo1[c] = oo[k3 + np.uint64(1)]
-                    bo2[c] = oo[k3 + np.uint64(2)]
+                    bo1[c] = oo[k3 + one]
+                    bo2[c] = oo[k3 + two]
             # phase 2 (vectorised): the law's common case on every live interaction of the chunk
             for c in range(nl):
                 st = bst[c]
