@@ -1,7 +1,7 @@
 """Force reduction and time integration: numba kernels only.
 
-Reduction: each sphere sums the forces of its interactions in a fixed order given by
-a CSR list (``ptr``, ``ent``; entry ``e >= 0`` means the sphere is side a of
+Reduction: each sphere sums the forces of its live interactions in a fixed order given by
+a CSR list (``ptr``, ``ent``, built at each neighbour-list rebuild; entry ``e >= 0`` means the sphere is side a of
 interaction ``e`` and receives ``-f``, entry ``e < 0`` means side b of interaction
 ``-e-1`` and receives ``+f``).  Every sphere is summed by one thread in the same
 order whatever the thread count, so results are bitwise independent of scheduling.
@@ -27,18 +27,24 @@ from .._jit import JIT_FLAGS, PAR_FLAGS
 
 
 @njit(**JIT_FLAGS)
-def build_csr(n, n_act, ia, ib):
-    """CSR sphere -> interactions for interactions 0..n_act-1. Returns (ptr (n+1,), ent)."""
+def build_csr(n, n_act, ia, ib, state):
+    """CSR sphere -> interactions for the live interactions among 0..n_act-1 (``state != 0``).
+    Returns (ptr (n+1,), ent).  An erased slot (state 0, every law) carries no force and stays
+    erased (new contacts take new slots), so leaving it out changes no sum: a broken specimen,
+    with half its bond slots erased, no longer visits them at every step."""
     cnt = np.zeros(n + 1, dtype=np.int64)
     for k in range(n_act):
-        cnt[ia[k] + 1] += 1
-        cnt[ib[k] + 1] += 1
+        if state[k] != 0:
+            cnt[ia[k] + 1] += 1
+            cnt[ib[k] + 1] += 1
     for i in range(n):
         cnt[i + 1] += cnt[i]
     ptr = cnt.copy()
     fill = cnt[:n].copy()
     ent = np.empty(ptr[n], dtype=np.int32)
     for k in range(n_act):
+        if state[k] == 0:
+            continue
         a = ia[k]
         b = ib[k]
         ent[fill[a]] = k

@@ -169,7 +169,7 @@ class Scene:
         self.n_act = m
 
     def rebuild_csr(self):
-        self.ptr, self.ent = build_csr(self.n, self.n_act, self.ia, self.ib)
+        self.ptr, self.ent = build_csr(self.n, self.n_act, self.ia, self.ib, self.state)
         self.n_csr = self.n_act
 
     # ------------------------------------------------------------------ neighbours

@@ -294,13 +294,105 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
     pen_out[k] = pen
 
 
+@njit(inline="always", **JIT_FLAGS)
+def _common_case(st, ra, rb, dx, dy, dz, vx, vy, vz, wx, wy, wz, qx, qy, qz, s0, s1, s2, ox, oy, oz, init_d, dt,
+                 mat):
+    """The law's common case on one interaction, from scalars: its state ``st``, the radii, the
+    branch vector ``d = xb - xa``, the relative velocity ``v = vb - va``, the spin sum ``w = wa + wb``
+    and ``q = rb wb + ra wa``, the stored shear force ``s`` and normal ``o``, its initial
+    penetration.  Returns ``(shear (3), normal (3), fn, pen, rare)``: the results as
+    :func:`_law_one` would leave them when nothing is erased, breaking, softening or at the
+    Mohr-Coulomb cap, and ``rare`` set when one of those is the case (the results then do not
+    count: :func:`_law_one` evaluates that interaction).  Inlined into the calling loop
+    (``inline="always"``), so that the loop stays one that LLVM vectorises."""
+    young, poisson, t_strength, cohesion, tan_b, tan_c, zeta, keep_phi_b = mat
+    dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+    inv = 1.0 / dist
+    nx = dx * inv
+    ny = dy * inv
+    nz = dz * inv
+    pen = ra + rb - dist
+    d = pen - init_d
+    knk, ksk = pair_stiffness(ra, rb, young, poisson)
+    bonded = st == BONDED
+    rmin = min(ra, rb)
+    area = np.pi * rmin * rmin
+    fn_max_b = t_strength * area
+    fs_max_b = cohesion * area
+    fn_max = fn_max_b if bonded else 0.0
+    fs_max = fs_max_b if bonded else 0.0
+    tan_phi = tan_b if (bonded | (st == SHEARED)) else tan_c
+    d_rupture = zeta * fn_max / knk
+    opened = (d < 0.0) & ((st != BONDED) | ((fn_max > 0.0) & (-d > d_rupture)) | (zeta > 1.0))
+    fn = knk * d
+    sx, sy, sz = rotate_into_plane(s0, s1, s2, ox, oy, oz, nx, ny, nz)
+    sx, sy, sz = twist(sx, sy, sz, ox, oy, oz, 0.5 * dt * (ox * wx + oy * wy + oz * wz))
+    alpha = (ra + rb) * inv
+    rvx, rvy, rvz = incident_velocity(alpha * vx, alpha * vy, alpha * vz, qx, qy, qz, nx, ny, nz)
+    sx, sy, sz = shear_increment(sx, sy, sz, rvx, rvy, rvz, nx, ny, nz, ksk * dt)
+    fs_cap = fs_max + fn * tan_phi
+    fs2 = sx * sx + sy * sy + sz * sz
+    rare = opened | (fs_cap < 0.0) | (fs2 > fs_cap * fs_cap)
+    return sx, sy, sz, nx, ny, nz, fn, pen, rare
+
+
 #: interactions per chunk of :func:`interaction_forces`: its 32 buffer rows (16 kB) stay in L1
 CHUNK = 64
-#: chunks per block, the unit of work of a thread (its buffers are allocated once per block)
-BLOCK_CHUNKS = 32
+#: a chunk with at least DIRECT_NUM / DIRECT_DEN of its slots live takes phase 2 on its slots in place
+#: (the erased ones evaluated and undone); a sparser one gathers its live interactions first
+DIRECT_NUM = 7
+DIRECT_DEN = 8
+#: parts of :func:`interaction_forces` (consecutive chunks of about equal work; a thread takes a
+#: contiguous range of them and allocates its buffers once per part): about PART_CHUNKS chunks of
+#: work each, and at least PARTS_MIN of them where there are that many chunks
+PART_CHUNKS = 32
+PARTS_MIN = 16
+#: the work of a chunk, in live interactions, beyond its live interactions (its scan of the states)
+CHUNK_WORK = 4
 #: rows of the chunk buffer: inputs gathered per live interaction, then the results
 (_DX, _DY, _DZ, _RA, _RB, _VX, _VY, _VZ, _WX, _WY, _WZ, _QX, _QY, _QZ, _ID, _S0, _S1, _S2, _O0, _O1, _O2,
  _SX, _SY, _SZ, _NX, _NY, _NZ, _FN, _PEN, _ROWS) = range(30)
+
+
+@njit(**JIT_FLAGS)
+def balanced_parts(n_act, state, n_parts):
+    """Chunk bounds ``(n_parts + 1,)`` of :func:`interaction_forces`' parts: consecutive chunks of
+    about equal work (live interactions, plus a little per chunk), so that a thread's share of the
+    parts (a contiguous range of them) is its share of the work whatever the erased slots (a broken
+    specimen's bonds, the contacts that opened since the last rebuild, all at the end).  The parts
+    are independent, so where they end changes no result."""
+    n_chunks = (n_act + CHUNK - 1) // CHUNK
+    w = np.empty(n_chunks, dtype=np.int64)
+    # whole chunks: a fixed-length count LLVM vectorises (6 us for 70 k slots, 6x the plain loop's)
+    sv = state.view(np.uint8)
+    n_whole = n_act // CHUNK
+    for ch in range(n_whole):
+        v = sv[ch * CHUNK:(ch + 1) * CHUNK]
+        c = np.uint32(0)
+        for j in range(CHUNK):
+            c += np.uint32(v[j] != DEAD)
+        w[ch] = CHUNK_WORK + c
+    if n_whole < n_chunks:
+        c_last = CHUNK_WORK
+        for k in range(n_whole * CHUNK, n_act):
+            c_last += state[k] != DEAD
+        w[n_whole] = c_last
+    total = 0
+    for ch in range(n_chunks):
+        total += w[ch]
+    bounds = np.empty(n_parts + 1, dtype=np.int64)
+    bounds[0] = 0
+    p = 1
+    cum = 0
+    for ch in range(n_chunks):
+        cum += w[ch]
+        while p < n_parts and cum * n_parts >= p * total:
+            bounds[p] = ch + 1
+            p += 1
+    while p <= n_parts:
+        bounds[p] = n_chunks
+        p += 1
+    return bounds
 
 
 @njit(**PAR_FLAGS)
@@ -324,22 +416,27 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
 
     How (bit for bit the arithmetic of :func:`_law_one`, which states the law once): the
     interactions go in chunks of :data:`CHUNK`.  Phase 1 (scalar) lists the chunk's live
-    interactions and gathers their spheres' data and their own state into contiguous buffers
-    (a chunk with every slot live, the common case, copies its own state in one vectorised pass);
-    phase 2 evaluates the common case (elastic, below the cap, nothing erased) branch-free on
-    the buffers, which LLVM vectorises (AVX2: 4 interactions at a time; IEEE operations give the
-    same bits in vector and scalar form, and ``fastmath`` stays off) and flags the rest; phase 3
-    writes the results back (a common chunk in one vectorised pass), and hands every flagged
-    interaction to :func:`_law_one`, whose inputs phase 2 left untouched.  The (m, 3) and (n, 3)
-    arrays are read through flat views with unsigned indices: the scalar passes then compute no
-    strides and no negative-index wrap-around, and LLVM vectorises the consecutive copies (on a
-    Zen 4 the law went from about 22 to 17 ns per interaction, docs/performance.md).  Each thread
-    takes whole blocks of :data:`BLOCK_CHUNKS` chunks.
+    interactions and gathers their spheres' data into contiguous buffers.  Phase 2 evaluates the
+    common case (elastic, below the cap, nothing erased; :func:`_common_case`) branch-free, which
+    LLVM vectorises (IEEE operations give the same bits in vector and scalar form, and
+    ``fastmath`` stays off), and flags the rest.  In a chunk with every slot live, the common
+    case, phase 2 reads the interactions' own state from their consecutive slots and writes the
+    results straight back, keeping the old shear force and normal in the buffers; phase 3 puts
+    them back for every flagged interaction and hands it to :func:`_law_one`.  (No copy of the
+    state into buffers and of the results out of them: on a Zen 4 the law went from about 15-22
+    to 13-20 ns per interaction, docs/performance.md.)  A chunk with erased slots copies its live
+    interactions' state into the buffers, evaluates phase 2 there and writes the common ones back
+    in phase 3.  The (m, 3) and (n, 3) arrays are read through flat views with unsigned indices:
+    the scalar passes then compute no strides and no negative-index wrap-around.  Each thread
+    takes a contiguous range of the parts (runs of consecutive chunks, :data:`PART_CHUNKS`), cut by
+    :func:`balanced_parts` to about equal numbers of live interactions: erased slots make equal
+    slot ranges uneven (an even split in slot order gave one of two threads 3.7 times the other's
+    live interactions on a cracked calibration specimen).
     """
-    young, poisson, t_strength, cohesion, tan_b, tan_c, zeta, keep_phi_b = mat
-    per_block = BLOCK_CHUNKS * CHUNK
-    n_blocks = (n_act + per_block - 1) // per_block
-    broken = np.zeros(n_blocks, dtype=np.int64)  # bonds broken per block
+    n_chunks = (n_act + CHUNK - 1) // CHUNK
+    n_parts = max(min(PARTS_MIN, n_chunks), n_chunks // PART_CHUNKS)
+    bounds = balanced_parts(n_act, state, n_parts)
+    broken = np.zeros(n_parts, dtype=np.int64)  # bonds broken per part
     # flat views of the (n, 3) and (m, 3) arrays: index 3 i + c, no strides to multiply by
     pp = pos.reshape(-1)
     vv = vel.reshape(-1)
@@ -348,7 +445,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     oo = normal.reshape(-1)
     one = np.uint64(1)
     two = np.uint64(2)
-    for blk in prange(n_blocks):
+    for part in prange(n_parts):
         n_broken = 0
         buf = np.empty((_ROWS, CHUNK))
         bdx = buf[_DX]
@@ -383,14 +480,20 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
         bst = np.empty(CHUNK, dtype=np.int8)
         rare = np.empty(CHUNK, dtype=np.uint8)
         idx = np.empty(CHUNK, dtype=np.int64)
-        k_end = min(n_act, (blk + 1) * per_block)
-        for k0 in range(blk * per_block, k_end, CHUNK):
-            k1 = min(k0 + CHUNK, k_end)
+        for ch in range(bounds[part], bounds[part + 1]):
+            k0 = ch * CHUNK
+            k1 = min(k0 + CHUNK, n_act)
             # phase 1 (scalar): the live interactions of the chunk, and their spheres' data, into the buffers
             nl = 0
             for k in range(k0, k1):
                 idx[nl] = k
                 nl += state[k] != DEAD
+            ns = k1 - k0
+            direct = nl * DIRECT_DEN >= ns * DIRECT_NUM
+            if direct:  # every slot, erased ones too (phase 2 evaluates them and phase 3 undoes it)
+                nl = ns
+                for c in range(ns):
+                    idx[c] = k0 + c
             for c in range(nl):
                 # unsigned indices: numba adds no negative-index wrap-around to the loads they address
                 k = np.uint64(idx[c])
@@ -420,71 +523,85 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 bqx[c] = rb * wb0 + ra * wa0
                 bqy[c] = rb * wb1 + ra * wa1
                 bqz[c] = rb * wb2 + ra * wa2
-            if nl == k1 - k0:  # every slot live: the interactions' own data are consecutive
+            if direct:
+                # (nearly) every slot live, the common chunk: phase 2 straight on the consecutive slots,
+                # the old values kept in the buffers for the rare and the erased ones, which phase 3
+                # puts back first
                 sv = ss[3 * k0:3 * k1]
                 ov = oo[3 * k0:3 * k1]
                 stv = state[k0:k1]
                 idv = init_d[k0:k1]
+                fv = fn_out[k0:k1]
+                pv = pen_out[k0:k1]
                 for c in range(nl):
-                    bst[c] = stv[c]
-                    bid[c] = idv[c]
-                    bs0[c] = sv[3 * c]
-                    bs1[c] = sv[3 * c + 1]
-                    bs2[c] = sv[3 * c + 2]
-                    bo0[c] = ov[3 * c]
-                    bo1[c] = ov[3 * c + 1]
-                    bo2[c] = ov[3 * c + 2]
-            else:
+                    s0 = sv[3 * c]
+                    s1 = sv[3 * c + 1]
+                    s2 = sv[3 * c + 2]
+                    o0 = ov[3 * c]
+                    o1 = ov[3 * c + 1]
+                    o2 = ov[3 * c + 2]
+                    bs0[c] = s0
+                    bs1[c] = s1
+                    bs2[c] = s2
+                    bo0[c] = o0
+                    bo1[c] = o1
+                    bo2[c] = o2
+                    bfn[c] = fv[c]
+                    bpen[c] = pv[c]
+                    st = stv[c]
+                    sx, sy, sz, nx, ny, nz, fn, pen, r = _common_case(
+                        st, bra[c], brb[c], bdx[c], bdy[c], bdz[c], bvx[c], bvy[c], bvz[c], bwx[c], bwy[c],
+                        bwz[c], bqx[c], bqy[c], bqz[c], s0, s1, s2, o0, o1, o2, idv[c], dt, mat)
+                    rare[c] = r | (st == DEAD)
+                    sv[3 * c] = sx
+                    sv[3 * c + 1] = sy
+                    sv[3 * c + 2] = sz
+                    ov[3 * c] = nx
+                    ov[3 * c + 1] = ny
+                    ov[3 * c + 2] = nz
+                    fv[c] = fn
+                    pv[c] = pen
+                n_rare = 0
                 for c in range(nl):
-                    k = np.uint64(idx[c])
-                    k3 = np.uint64(3) * k
-                    bst[c] = state[k]
-                    bid[c] = init_d[k]
-                    bs0[c] = ss[k3]
-                    bs1[c] = ss[k3 + one]
-                    bs2[c] = ss[k3 + two]
-                    bo0[c] = oo[k3]
-                    bo1[c] = oo[k3 + one]
-                    bo2[c] = oo[k3 + two]
-            # phase 2 (vectorised): the law's common case on every live interaction of the chunk
+                    n_rare += rare[c]
+                if n_rare == 0:
+                    continue
+                for c in range(nl):
+                    if rare[c] != 0:
+                        k = k0 + c
+                        u = np.uint64(k)
+                        shear[u, 0] = bs0[c]
+                        shear[u, 1] = bs1[c]
+                        shear[u, 2] = bs2[c]
+                        normal[u, 0] = bo0[c]
+                        normal[u, 1] = bo1[c]
+                        normal[u, 2] = bo2[c]
+                        fn_out[u] = bfn[c]
+                        pen_out[u] = bpen[c]
+                        if state[u] == DEAD:  # an erased slot: as it was
+                            continue
+                        _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt,
+                                 mat, step, n_bonds, broken_mode, broken_step, fn_out, pen_out)
+                        if k < n_bonds and broken_step[k] == step:
+                            n_broken += 1
+                continue
+            # a sparser chunk: its live interactions' own state into the buffers, phase 2 there
             for c in range(nl):
-                st = bst[c]
-                ra = bra[c]
-                rb = brb[c]
-                dx = bdx[c]
-                dy = bdy[c]
-                dz = bdz[c]
-                dist = np.sqrt(dx * dx + dy * dy + dz * dz)
-                inv = 1.0 / dist
-                nx = dx * inv
-                ny = dy * inv
-                nz = dz * inv
-                pen = ra + rb - dist
-                d = pen - bid[c]
-                knk, ksk = pair_stiffness(ra, rb, young, poisson)
-                bonded = st == BONDED
-                rmin = min(ra, rb)
-                area = np.pi * rmin * rmin
-                fn_max_b = t_strength * area
-                fs_max_b = cohesion * area
-                fn_max = fn_max_b if bonded else 0.0
-                fs_max = fs_max_b if bonded else 0.0
-                tan_phi = tan_b if (bonded | (st == SHEARED)) else tan_c
-                d_rupture = zeta * fn_max / knk
-                opened = (d < 0.0) & ((st != BONDED) | ((fn_max > 0.0) & (-d > d_rupture)) | (zeta > 1.0))
-                fn = knk * d
-                ox = bo0[c]
-                oy = bo1[c]
-                oz = bo2[c]
-                sx, sy, sz = rotate_into_plane(bs0[c], bs1[c], bs2[c], ox, oy, oz, nx, ny, nz)
-                sx, sy, sz = twist(sx, sy, sz, ox, oy, oz, 0.5 * dt * (ox * bwx[c] + oy * bwy[c] + oz * bwz[c]))
-                alpha = (ra + rb) * inv
-                rvx, rvy, rvz = incident_velocity(alpha * bvx[c], alpha * bvy[c], alpha * bvz[c], bqx[c], bqy[c],
-                                                  bqz[c], nx, ny, nz)
-                sx, sy, sz = shear_increment(sx, sy, sz, rvx, rvy, rvz, nx, ny, nz, ksk * dt)
-                fs_cap = fs_max + fn * tan_phi
-                fs2 = sx * sx + sy * sy + sz * sz
-                rare[c] = opened | (fs_cap < 0.0) | (fs2 > fs_cap * fs_cap)
+                k = np.uint64(idx[c])
+                k3 = np.uint64(3) * k
+                bst[c] = state[k]
+                bid[c] = init_d[k]
+                bs0[c] = ss[k3]
+                bs1[c] = ss[k3 + one]
+                bs2[c] = ss[k3 + two]
+                bo0[c] = oo[k3]
+                bo1[c] = oo[k3 + one]
+                bo2[c] = oo[k3 + two]
+            for c in range(nl):
+                sx, sy, sz, nx, ny, nz, fn, pen, r = _common_case(
+                    bst[c], bra[c], brb[c], bdx[c], bdy[c], bdz[c], bvx[c], bvy[c], bvz[c], bwx[c], bwy[c],
+                    bwz[c], bqx[c], bqy[c], bqz[c], bs0[c], bs1[c], bs2[c], bo0[c], bo1[c], bo2[c], bid[c], dt, mat)
+                rare[c] = r
                 bsx[c] = sx
                 bsy[c] = sy
                 bsz[c] = sz
@@ -494,24 +611,6 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 bfn[c] = fn
                 bpen[c] = pen
             # phase 3 (scalar): results back into the interaction arrays; the rare ones by the whole law
-            n_rare = 0
-            for c in range(nl):
-                n_rare += rare[c]
-            if n_rare == 0 and nl == k1 - k0:  # the common chunk: stores to consecutive slots
-                sv = ss[3 * k0:3 * k1]
-                ov = oo[3 * k0:3 * k1]
-                fv = fn_out[k0:k1]
-                pv = pen_out[k0:k1]
-                for c in range(nl):
-                    sv[3 * c] = bsx[c]
-                    sv[3 * c + 1] = bsy[c]
-                    sv[3 * c + 2] = bsz[c]
-                    ov[3 * c] = bnx[c]
-                    ov[3 * c + 1] = bny[c]
-                    ov[3 * c + 2] = bnz[c]
-                    fv[c] = bfn[c]
-                    pv[c] = bpen[c]
-                continue
             for c in range(nl):
                 k = idx[c]
                 if rare[c] != 0:
@@ -529,7 +628,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 normal[u, 2] = bnz[c]
                 fn_out[u] = bfn[c]
                 pen_out[u] = bpen[c]
-        broken[blk] = n_broken
+        broken[part] = n_broken
     return broken.sum()
 
 

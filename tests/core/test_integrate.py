@@ -122,3 +122,32 @@ def test_damping_dissipates_energy():
     sc.advance(200)
     assert _kinetic(sc, sc.vel) + sc.elastic_energy() < 0.05 * ke0
     assert math.isfinite(sc.kinetic_energy())
+
+
+def test_reduction_lists_live_interactions_only_and_sums_the_same():
+    """The CSR of the reduction leaves out erased slots (state 0): a third of the bonds of the small
+    specimen erased, the law run once, its forces summed over a CSR of every slot and over the
+    live-only one give the same sphere forces and torques bit for bit, from two entries per live
+    interaction."""
+    from pathlib import Path
+
+    from jcfpm.io import read_packing
+    from jcfpm.laws import jcfpm as contact
+
+    pos, rad, _ = read_packing(Path(__file__).resolve().parents[1] / "data" / "yade" / "pack_small_r1.0mm.txt")
+    sc = Scene(pos, rad, validate_params(dict(yade_compat=True)))
+    rng = np.random.default_rng(7)
+    sc.pos += rng.uniform(-0.03, 0.03, sc.pos.shape) * float(rad.mean())
+    m = sc.n_act
+    sc.state[:m][rng.random(m) < 0.33] = contact.DEAD
+    live = int(np.count_nonzero(sc.state[:m]))
+    sc.rebuild_csr()
+    assert len(sc.ent) == 2 * live and sc.ptr[-1] == 2 * live
+    contact.compute_forces(sc)
+    f_live, t_live = sc.f.copy(), sc.t.copy()
+    ptr, ent = integrate.build_csr(sc.n, m, sc.ia, sc.ib, np.ones(m, dtype=np.int8))
+    assert len(ent) == 2 * m
+    f_all, t_all = np.zeros_like(sc.f), np.zeros_like(sc.t)
+    integrate.gather_forces(sc.n, ptr, ent, sc.fn, sc.shear, sc.normal, sc.pen, sc.radius, f_all, t_all)
+    assert np.count_nonzero(f_live) > sc.n  # forces there to compare
+    assert np.array_equal(f_live, f_all) and np.array_equal(t_live, t_all)

@@ -112,9 +112,10 @@ def test_chunked_law_with_every_slot_live_and_elastic():
         assert np.array_equal(chunked[k], single[k], equal_nan=True), k
 
 
-def test_chunked_law_handles_chunk_and_block_edges():
-    """Interaction counts that end inside a chunk and inside a block give the one-by-one result too."""
-    for n_act in (1, contact.CHUNK - 1, contact.CHUNK + 1, contact.CHUNK * contact.BLOCK_CHUNKS + 5):
+def test_chunked_law_handles_chunk_and_part_edges():
+    """Interaction counts that end inside a chunk, and more chunks than parts, give the one-by-one result too."""
+    many = contact.CHUNK * contact.PART_CHUNKS * contact.PARTS_MIN + 5  # more chunks than PARTS_MIN parts of them
+    for n_act in (1, contact.CHUNK - 1, contact.CHUNK + 1, many):
         sc = _stirred_scene(1.0, seed=n_act)
         n_act = min(n_act, sc.n_act)
         sc.n_act = n_act
@@ -142,3 +143,30 @@ def test_a_full_crack_log_grows_mid_step_and_changes_nothing():
     bond, _, _, energy = small.crack_log()
     assert np.array_equal(np.sort(bond), np.flatnonzero(small.broken_mode))  # one row per broken bond
     assert np.all(energy > 0)
+
+
+def test_parts_split_the_live_interactions_evenly():
+    """balanced_parts cuts the chunks into consecutive parts that cover every chunk once, and with the
+    second half of the slots nearly all erased (a broken specimen's tail) each half of the parts (two
+    threads' shares) still holds about half the live interactions, which an even split of the slots
+    would not (there: 0.95 against 0.05)."""
+    n_act = contact.CHUNK * 300 + 17
+    state = np.full(n_act, contact.BONDED, dtype=np.int8)
+    rng = np.random.default_rng(3)
+    half = n_act // 2
+    state[half:][rng.random(n_act - half) < 0.9] = contact.DEAD
+    n_parts = 64
+    b = contact.balanced_parts(n_act, state, n_parts)
+    n_chunks = (n_act + contact.CHUNK - 1) // contact.CHUNK
+    assert b[0] == 0 and b[-1] == n_chunks and np.all(np.diff(b) >= 0) and len(b) == n_parts + 1
+    live = state != contact.DEAD
+    # the work of a chunk: its live interactions plus CHUNK_WORK (its scan)
+    work = np.add.reduceat(live.astype(np.int64), np.arange(0, n_act, contact.CHUNK)) + contact.CHUNK_WORK
+    share = work[: b[n_parts // 2]].sum() / work.sum()
+    assert abs(share - 0.5) < 0.01, share
+    first = live[: b[n_parts // 2] * contact.CHUNK].sum() / live.sum()
+    assert abs(first - 0.5) < 0.05, first
+    assert live[:half].sum() / live.sum() > 0.85  # the even split of the slots: far from even
+    # fewer chunks than parts: every part at most one chunk, still covering all
+    b = contact.balanced_parts(5, state[:5], 5)
+    assert list(b) == [0, 1, 1, 1, 1, 1]
