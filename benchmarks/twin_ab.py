@@ -55,7 +55,8 @@ def make_test(pkg, packing, params):
 
 
 def advance(test, n_samples):
-    """What Test.run does between two history samples, ``n_samples`` times (fewer at the end)."""
+    """What Test.run does between two history samples, ``n_samples`` times (fewer at the end).
+    Written out here, not a call into the package: the base revision's package must run it too."""
     for _ in range(n_samples):
         if test.status is not None:
             return

@@ -355,14 +355,28 @@ CHUNK_WORK = 4
 
 
 @njit(**JIT_FLAGS)
+def _put(u, shear, normal, fn_out, pen_out, sx, sy, sz, nx, ny, nz, fn, pen):
+    """Interaction ``u``'s shear force, normal, normal force and penetration set to these values."""
+    shear[u, 0] = sx
+    shear[u, 1] = sy
+    shear[u, 2] = sz
+    normal[u, 0] = nx
+    normal[u, 1] = ny
+    normal[u, 2] = nz
+    fn_out[u] = fn
+    pen_out[u] = pen
+
+
+@njit(**JIT_FLAGS)
 def balanced_parts(n_act, state, n_parts):
-    """Chunk bounds ``(n_parts + 1,)`` of :func:`interaction_forces`' parts: consecutive chunks of
+    """``(bounds, live)``: chunk bounds ``(n_parts + 1,)`` of :func:`interaction_forces`' parts, and the
+    live interactions of every chunk (the law's choice of path).  The parts are consecutive chunks of
     about equal work (live interactions, plus a little per chunk), so that a thread's share of the
     parts (a contiguous range of them) is its share of the work whatever the erased slots (a broken
     specimen's bonds, the contacts that opened since the last rebuild, all at the end).  The parts
     are independent, so where they end changes no result."""
     n_chunks = (n_act + CHUNK - 1) // CHUNK
-    w = np.empty(n_chunks, dtype=np.int64)
+    live = np.empty(n_chunks, dtype=np.int64)
     # whole chunks: a fixed-length count LLVM vectorises (6 us for 70 k slots, 6x the plain loop's)
     sv = state.view(np.uint8)
     n_whole = n_act // CHUNK
@@ -371,28 +385,28 @@ def balanced_parts(n_act, state, n_parts):
         c = np.uint32(0)
         for j in range(CHUNK):
             c += np.uint32(v[j] != DEAD)
-        w[ch] = CHUNK_WORK + c
+        live[ch] = c
     if n_whole < n_chunks:
-        c_last = CHUNK_WORK
+        c_last = 0
         for k in range(n_whole * CHUNK, n_act):
             c_last += state[k] != DEAD
-        w[n_whole] = c_last
+        live[n_whole] = c_last
     total = 0
     for ch in range(n_chunks):
-        total += w[ch]
+        total += live[ch] + CHUNK_WORK
     bounds = np.empty(n_parts + 1, dtype=np.int64)
     bounds[0] = 0
     p = 1
     cum = 0
     for ch in range(n_chunks):
-        cum += w[ch]
+        cum += live[ch] + CHUNK_WORK
         while p < n_parts and cum * n_parts >= p * total:
             bounds[p] = ch + 1
             p += 1
     while p <= n_parts:
         bounds[p] = n_chunks
         p += 1
-    return bounds
+    return bounds, live
 
 
 @njit(**PAR_FLAGS)
@@ -419,12 +433,14 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     interactions and gathers their spheres' data into contiguous buffers.  Phase 2 evaluates the
     common case (elastic, below the cap, nothing erased; :func:`_common_case`) branch-free, which
     LLVM vectorises (IEEE operations give the same bits in vector and scalar form, and
-    ``fastmath`` stays off), and flags the rest.  In a chunk with every slot live, the common
-    case, phase 2 reads the interactions' own state from their consecutive slots and writes the
-    results straight back, keeping the old shear force and normal in the buffers; phase 3 puts
-    them back for every flagged interaction and hands it to :func:`_law_one`.  (No copy of the
+    ``fastmath`` stays off), and flags the rest.  In a chunk with at least :data:`DIRECT_NUM` /
+    :data:`DIRECT_DEN` of its slots live, the common case, phase 2 runs on every slot: it reads the
+    interactions' own state from their consecutive slots and writes the results straight back,
+    keeping the old shear force, normal, normal force and penetration in the buffers; phase 3 puts
+    them back for every flagged interaction and erased slot, and hands the flagged ones to
+    :func:`_law_one`.  (No copy of the
     state into buffers and of the results out of them: on a Zen 4 the law went from about 15-22
-    to 13-20 ns per interaction, docs/performance.md.)  A chunk with erased slots copies its live
+    to 13-20 ns per interaction, docs/performance.md.)  A sparser chunk copies its live
     interactions' state into the buffers, evaluates phase 2 there and writes the common ones back
     in phase 3.  The (m, 3) and (n, 3) arrays are read through flat views with unsigned indices:
     the scalar passes then compute no strides and no negative-index wrap-around.  Each thread
@@ -435,7 +451,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     """
     n_chunks = (n_act + CHUNK - 1) // CHUNK
     n_parts = max(min(PARTS_MIN, n_chunks), n_chunks // PART_CHUNKS)
-    bounds = balanced_parts(n_act, state, n_parts)
+    bounds, live = balanced_parts(n_act, state, n_parts)
     broken = np.zeros(n_parts, dtype=np.int64)  # bonds broken per part
     # flat views of the (n, 3) and (m, 3) arrays: index 3 i + c, no strides to multiply by
     pp = pos.reshape(-1)
@@ -483,17 +499,14 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
         for ch in range(bounds[part], bounds[part + 1]):
             k0 = ch * CHUNK
             k1 = min(k0 + CHUNK, n_act)
-            # phase 1 (scalar): the live interactions of the chunk, and their spheres' data, into the buffers
+            # phase 1 (scalar): the chunk's slots (every one, erased ones too, where phase 2 runs in
+            # place: it evaluates them and phase 3 undoes it) or its live interactions, and their
+            # spheres' data, into the buffers
+            direct = live[ch] * DIRECT_DEN >= (k1 - k0) * DIRECT_NUM
             nl = 0
             for k in range(k0, k1):
                 idx[nl] = k
-                nl += state[k] != DEAD
-            ns = k1 - k0
-            direct = nl * DIRECT_DEN >= ns * DIRECT_NUM
-            if direct:  # every slot, erased ones too (phase 2 evaluates them and phase 3 undoes it)
-                nl = ns
-                for c in range(ns):
-                    idx[c] = k0 + c
+                nl += direct | (state[k] != DEAD)
             for c in range(nl):
                 # unsigned indices: numba adds no negative-index wrap-around to the loads they address
                 k = np.uint64(idx[c])
@@ -570,14 +583,8 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                     if rare[c] != 0:
                         k = k0 + c
                         u = np.uint64(k)
-                        shear[u, 0] = bs0[c]
-                        shear[u, 1] = bs1[c]
-                        shear[u, 2] = bs2[c]
-                        normal[u, 0] = bo0[c]
-                        normal[u, 1] = bo1[c]
-                        normal[u, 2] = bo2[c]
-                        fn_out[u] = bfn[c]
-                        pen_out[u] = bpen[c]
+                        _put(u, shear, normal, fn_out, pen_out, bs0[c], bs1[c], bs2[c], bo0[c], bo1[c], bo2[c],
+                             bfn[c], bpen[c])
                         if state[u] == DEAD:  # an erased slot: as it was
                             continue
                         _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt,
@@ -619,15 +626,8 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                     if k < n_bonds and broken_step[k] == step:
                         n_broken += 1
                     continue
-                u = np.uint64(k)
-                shear[u, 0] = bsx[c]
-                shear[u, 1] = bsy[c]
-                shear[u, 2] = bsz[c]
-                normal[u, 0] = bnx[c]
-                normal[u, 1] = bny[c]
-                normal[u, 2] = bnz[c]
-                fn_out[u] = bfn[c]
-                pen_out[u] = bpen[c]
+                _put(np.uint64(k), shear, normal, fn_out, pen_out, bsx[c], bsy[c], bsz[c], bnx[c], bny[c], bnz[c],
+                     bfn[c], bpen[c])
         broken[part] = n_broken
     return broken.sum()
 

@@ -156,10 +156,11 @@ def test_parts_split_the_live_interactions_evenly():
     half = n_act // 2
     state[half:][rng.random(n_act - half) < 0.9] = contact.DEAD
     n_parts = 64
-    b = contact.balanced_parts(n_act, state, n_parts)
+    b, live_ch = contact.balanced_parts(n_act, state, n_parts)
     n_chunks = (n_act + contact.CHUNK - 1) // contact.CHUNK
     assert b[0] == 0 and b[-1] == n_chunks and np.all(np.diff(b) >= 0) and len(b) == n_parts + 1
     live = state != contact.DEAD
+    assert np.array_equal(live_ch, np.add.reduceat(live.astype(np.int64), np.arange(0, n_act, contact.CHUNK)))
     # the work of a chunk: its live interactions plus CHUNK_WORK (its scan)
     work = np.add.reduceat(live.astype(np.int64), np.arange(0, n_act, contact.CHUNK)) + contact.CHUNK_WORK
     share = work[: b[n_parts // 2]].sum() / work.sum()
@@ -168,5 +169,5 @@ def test_parts_split_the_live_interactions_evenly():
     assert abs(first - 0.5) < 0.05, first
     assert live[:half].sum() / live.sum() > 0.85  # the even split of the slots: far from even
     # fewer chunks than parts: every part at most one chunk, still covering all
-    b = contact.balanced_parts(5, state[:5], 5)
+    b, _ = contact.balanced_parts(5, state[:5], 5)
     assert list(b) == [0, 1, 1, 1, 1, 1]
