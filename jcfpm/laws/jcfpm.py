@@ -189,6 +189,19 @@ def record_cracks(step, n_new, n_bonds, broken_step, ia, ib, state, init_d, shea
 
 
 @njit(**JIT_FLAGS)
+def _put(u, shear, normal, fn_out, pen_out, sx, sy, sz, nx, ny, nz, fn, pen):
+    """Interaction ``u``'s shear force, normal, normal force and penetration set to these values."""
+    shear[u, 0] = sx
+    shear[u, 1] = sy
+    shear[u, 2] = sz
+    normal[u, 0] = nx
+    normal[u, 1] = ny
+    normal[u, 2] = nz
+    fn_out[u] = fn
+    pen_out[u] = pen
+
+
+@njit(**JIT_FLAGS)
 def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt, mat, step, n_bonds,
              broken_mode, broken_step, fn_out, pen_out):
     """The law on interaction ``k``, every branch of it (arguments as :func:`interaction_forces`).
@@ -284,14 +297,7 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
                 return
             state[k] = sheared
 
-    shear[k, 0] = sx
-    shear[k, 1] = sy
-    shear[k, 2] = sz
-    normal[k, 0] = nx
-    normal[k, 1] = ny
-    normal[k, 2] = nz
-    fn_out[k] = fn
-    pen_out[k] = pen
+    _put(k, shear, normal, fn_out, pen_out, sx, sy, sz, nx, ny, nz, fn, pen)
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -352,19 +358,6 @@ CHUNK_WORK = 4
 #: rows of the chunk buffer: inputs gathered per live interaction, then the results
 (_DX, _DY, _DZ, _RA, _RB, _VX, _VY, _VZ, _WX, _WY, _WZ, _QX, _QY, _QZ, _ID, _S0, _S1, _S2, _O0, _O1, _O2,
  _SX, _SY, _SZ, _NX, _NY, _NZ, _FN, _PEN, _ROWS) = range(30)
-
-
-@njit(**JIT_FLAGS)
-def _put(u, shear, normal, fn_out, pen_out, sx, sy, sz, nx, ny, nz, fn, pen):
-    """Interaction ``u``'s shear force, normal, normal force and penetration set to these values."""
-    shear[u, 0] = sx
-    shear[u, 1] = sy
-    shear[u, 2] = sz
-    normal[u, 0] = nx
-    normal[u, 1] = ny
-    normal[u, 2] = nz
-    fn_out[u] = fn
-    pen_out[u] = pen
 
 
 @njit(**JIT_FLAGS)
