@@ -160,7 +160,7 @@ def main(argv=None):
     def forces(k_act=None):
         contact.interaction_forces(m if k_act is None else k_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax,
                                    sc.shear, sc.normal, sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt,
-                                   sc.mat, sc.step, sc.n_bonds, sc.broken_mode,
+                                   sc.mat, sc.step, sc.n_bond_slots, sc.bond_of, sc.broken_mode,
                                    sc.broken_step, sc.fn, sc.pen)
 
     t_force, _ = median_time(forces, R, restore)

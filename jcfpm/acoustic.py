@@ -78,8 +78,8 @@ def unit_rows(v):
 def crack_table(broken_mode, broken_step, crack_log, ia, ib, radius, order, dt, strain_of_steps):
     """The ``cracks`` rows (module docstring) from the scene's crack log.
 
-    crack_log: ``Scene.crack_log()``, (bond, point, normal, energy) per rupture; ia, ib, radius: stored
-    order (the first ``len(broken_mode)`` interaction slots are the bonds); order: input index of
+    crack_log: ``Scene.crack_log()``, (bond, point, normal, energy) per rupture; ia, ib: every bond's
+    spheres (``Scene.bond_pairs()``), and radius, in the stored order; order: input index of
     each stored sphere; strain_of_steps: steps -> strain [-]."""
     nb = len(broken_mode)
     bond, crack_point, crack_normal, crack_energy = crack_log
@@ -272,7 +272,8 @@ def gutenberg_richter(mags, bin_width=0.1):
 
 def sphere_damage(broken_mode, ia, ib, n, inv):
     """Per sphere (input order): tensile and shear ruptures of its bonds, initial bonds, and Yade's
-    damage index (broken / initial bonds, JCFpmState.damageIndex; 0 for a sphere without bonds)."""
+    damage index (broken / initial bonds, JCFpmState.damageIndex; 0 for a sphere without bonds).
+    ia, ib: every bond's spheres, stored order (``Scene.bond_pairs()``)."""
     nb = len(broken_mode)
     a, b = ia[:nb], ib[:nb]
     out = {}
@@ -291,10 +292,11 @@ def run_records(test):
     from .scenes.base import strain_at_steps
 
     sc, p = test.sc, test.params
-    cr = crack_table(sc.broken_mode, sc.broken_step, sc.crack_log(), sc.ia, sc.ib, sc.radius, sc.order, sc.dt,
+    ia, ib = sc.bond_pairs()
+    cr = crack_table(sc.broken_mode, sc.broken_step, sc.crack_log(), ia, ib, sc.radius, sc.order, sc.dt,
                      lambda s: strain_at_steps(s, test.hist))
     events, ev = cluster_events(cr, p["young"], p["density"], sc.dt)
     cr.pop("window_radius")
     cr["event"] = ev
-    return cr, events, event_attrs(p["young"], p["density"], sc.dt), sphere_damage(sc.broken_mode, sc.ia, sc.ib,
-                                                                                     sc.n, test.inv)
+    return cr, events, event_attrs(p["young"], p["density"], sc.dt), sphere_damage(sc.broken_mode, ia, ib, sc.n,
+                                                                                     test.inv)

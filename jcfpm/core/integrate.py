@@ -55,6 +55,37 @@ def build_csr(n, n_act, ia, ib, state):
 
 
 @njit(**JIT_FLAGS)
+def live_slots(n_act, state):
+    """Indices (int32, increasing) of the live slots among ``0..n_act-1`` (``state != 0``)."""
+    m = 0
+    for k in range(n_act):
+        m += state[k] != 0
+    out = np.empty(m, dtype=np.int32)
+    m = 0
+    for k in range(n_act):
+        if state[k] != 0:
+            out[m] = k
+            m += 1
+    return out
+
+
+@njit(**JIT_FLAGS)
+def compact_rows(arr, keep, end):
+    """Rows ``keep`` (increasing) of ``arr`` (2-D) moved to ``0..len(keep)-1`` in place, in their order,
+    and rows ``len(keep)..end-1`` set to 0.  In place is safe: ``keep[j] >= j``, so no row is
+    overwritten before it is moved; no temporary of the array."""
+    w = arr.shape[1]
+    for j in range(keep.shape[0]):
+        src = keep[j]
+        if src != j:
+            for c in range(w):
+                arr[j, c] = arr[src, c]
+    for j in range(keep.shape[0], end):
+        for c in range(w):
+            arr[j, c] = 0
+
+
+@njit(**JIT_FLAGS)
 def link_candidates(cand_a, cand_b, ptr, ent, ia, ib, state):
     """Interaction index of each candidate pair (a, b), or -1 when it has no live interaction:
     found in sphere a's CSR entries (``ptr``, ``ent`` over every interaction), without the sorted

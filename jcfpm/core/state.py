@@ -14,12 +14,16 @@ Interactions (capacity m, ``n_act`` used): the arrays the contact law declares
 (``law.INTER_ARRAYS``; every law has the pair ``ia < ib`` (int32), ``state`` (0 erased),
 ``normal`` (m,3) [-], and the last force on b in its normal and tangential parts, ``fn`` [N] (along
 ``normal``) and ``shear`` (m,3) [N], with the penetration ``pen`` [m]: :meth:`Scene.contact_force`).
-The first ``n_bonds`` slots are the bonds made at step 0 (pairs within
-``law.bond_range`` (Ra+Rb), thesis eq. 4.3); they never move, so ``broken_mode`` /
-``broken_step`` (n_bonds,) record each bond's fate.  The crack log holds one row per broken bond,
-in the order they broke (step, then bond index): ``crack_bond`` (bond index), ``crack_point`` (3,)
-[m], ``crack_normal`` (3,) [-] and ``crack_energy`` [J] (written by the law), ``n_cracks[0]`` rows
-used; :meth:`Scene.crack_log` gives them.
+The ``n_bonds`` bonds are made at step 0 (pairs within ``law.bond_range`` (Ra+Rb), thesis
+eq. 4.3) in bond order into the first slots; ``broken_mode`` / ``broken_step`` (n_bonds,) record
+each bond's fate by bond index.  A neighbour-list rebuild drops the erased slots, the broken bonds'
+too (:meth:`Scene.compact`: the law's chunks stay dense on a cracked specimen), keeping the order,
+so the bonds still in place are the first ``n_bond_slots`` slots and ``bond_of[k]`` is the bond
+index of slot ``k < n_bond_slots`` (increasing in ``k``).  The crack log holds one row per broken
+bond, in the order they broke (step, then bond index): ``crack_bond`` (bond index), ``crack_a``,
+``crack_b`` (its spheres), ``crack_point`` (3,) [m], ``crack_normal`` (3,) [-] and ``crack_energy``
+[J] (written by the law), ``n_cracks[0]`` rows used; :meth:`Scene.crack_log` gives them, and
+:meth:`Scene.bond_pairs` every bond's spheres, from its slot or its crack row.
 """
 from __future__ import annotations
 
@@ -29,7 +33,7 @@ import numpy as np
 
 from ..laws import get_law
 from . import walls
-from .integrate import build_csr, link_candidates
+from .integrate import build_csr, compact_rows, link_candidates, live_slots
 from .neighbours import pairs_within, spatial_order
 
 DEAD = 0  # the interaction state every law uses for an erased slot
@@ -76,6 +80,8 @@ class Scene:
         self.law.make_bonds(self, pairs)
         del pairs
         self.n_act = nb
+        self.n_bond_slots = nb
+        self.bond_of = np.arange(nb, dtype=np.int32)
         self.broken_mode = np.zeros(nb, dtype=np.int8)
         self.broken_step = np.full(nb, -1, dtype=np.int32)
         self._alloc_cracks()
@@ -90,17 +96,21 @@ class Scene:
         cap = max(256, self.n_bonds // 16) if cap is None else cap
         self.n_cracks = np.zeros(1, dtype=np.int64)
         self.crack_bond = np.zeros(cap, dtype=np.int32)
+        self.crack_a = np.zeros(cap, dtype=np.int32)
+        self.crack_b = np.zeros(cap, dtype=np.int32)
         self.crack_point = np.zeros((cap, 3), dtype=np.float32)
         self.crack_normal = np.zeros((cap, 3), dtype=np.float32)
         self.crack_energy = np.zeros(cap, dtype=np.float32)
 
     CRACK_LOG = ("crack_bond", "crack_point", "crack_normal", "crack_energy")
+    #: the log's other columns: the broken bond's spheres (stored order), for :meth:`bond_pairs`
+    CRACK_PAIRS = ("crack_a", "crack_b")
 
     def grow_crack_log(self, need):
         """Room for at least ``need`` rows in the crack log (rows kept)."""
         cap = max(int(need), 2 * len(self.crack_bond))
         m = int(self.n_cracks[0])
-        for name in self.CRACK_LOG:
+        for name in self.CRACK_LOG + self.CRACK_PAIRS:
             old = getattr(self, name)
             new = np.zeros((cap,) + old.shape[1:], dtype=old.dtype)
             new[:m] = old[:m]
@@ -111,6 +121,21 @@ class Scene:
         energy (m,) [J])``, single precision, in the order the bonds broke (views, not copies)."""
         m = int(self.n_cracks[0])
         return tuple(getattr(self, name)[:m] for name in self.CRACK_LOG)
+
+    def bond_pairs(self):
+        """``(a, b)``, (n_bonds,) int32 each: the spheres (stored order) of every step-0 bond, from its
+        slot while it is in place, from its crack row once broken (a bond leaves its slot only
+        erased, and only a recorded rupture erases a bond)."""
+        a = np.full(self.n_bonds, -1, dtype=np.int32)
+        b = np.full(self.n_bonds, -1, dtype=np.int32)
+        m, nbs = int(self.n_cracks[0]), self.n_bond_slots
+        a[self.crack_bond[:m]] = self.crack_a[:m]
+        b[self.crack_bond[:m]] = self.crack_b[:m]
+        a[self.bond_of[:nbs]] = self.ia[:nbs]
+        b[self.bond_of[:nbs]] = self.ib[:nbs]
+        if self.n_bonds and a.min() < 0:
+            raise RuntimeError("bond_pairs: a bond is neither in its slot nor in the crack log")
+        return a, b
 
     def _alloc(self, cap):
         unused = set(getattr(self.law, "unused_arrays", lambda p: ())(self.params))
@@ -152,20 +177,29 @@ class Scene:
             new[: self.n_act] = old[: self.n_act]
             setattr(self, name, new)
 
-    def compact(self):
-        """Drop erased interactions past the bond slots (keeping order)."""
-        n_act, nb = self.n_act, self.n_bonds
-        tail = np.arange(nb, n_act)
-        keep_tail = tail[self.state[nb:n_act] != DEAD]
-        m = nb + len(keep_tail)
+    def compact(self, keep_bonds=False):
+        """Drop the erased interactions, keeping the order of the others (run at every neighbour-list
+        rebuild).  The broken bonds' slots go too, so that the law's chunks of a cracked specimen
+        stay dense (its vectorised in-place path instead of gathering a half-live chunk); the bonds
+        left keep their order, so ``bond_of`` maps their slots to their bonds and the reduction
+        sums every sphere's forces in the same order as before (the same bits).  In place, no
+        temporary of the arrays.  ``keep_bonds``: leave the bond slots where they are (the layout
+        before, for checks)."""
+        n_act, nbs = self.n_act, self.n_bond_slots
+        keep = live_slots(n_act, self.state)
+        if keep_bonds:
+            keep = np.concatenate([np.arange(nbs, dtype=np.int32), keep[keep >= nbs]])
+        m = len(keep)
         if m == n_act:
             return
         for name in self.law.INTER_ARRAYS:
             arr = getattr(self, name)
             if len(arr) == 0:
                 continue
-            arr[nb:m] = arr[keep_tail]
-            arr[m:n_act] = 0
+            compact_rows(arr.reshape(len(arr), -1), keep, n_act)
+        n_kept = int(np.searchsorted(keep, nbs))  # bond slots kept, the first n_kept of keep
+        compact_rows(self.bond_of.reshape(-1, 1), keep[:n_kept], nbs)
+        self.n_bond_slots = n_kept
         self.n_act = m
 
     def rebuild_csr(self):
@@ -248,7 +282,8 @@ class Scene:
         self.elastic_energy()
 
     # ------------------------------------------------------------------ checkpoints
-    STATE_SCALARS = ("n", "n_bonds", "n_act", "n_csr", "dt", "margin", "step", "n_rebuild", "has_ext")
+    STATE_SCALARS = ("n", "n_bonds", "n_bond_slots", "n_act", "n_csr", "dt", "margin", "step", "n_rebuild",
+                     "has_ext")
 
     def checkpoint_state(self):
         """All arrays and scalars of the scene: ``(arrays, scalars)`` (see :meth:`from_checkpoint_state`)."""
@@ -271,6 +306,9 @@ class Scene:
             arrays["shear"] = np.where(dead[:, None], 0.0, s)
         for k, v in arrays.items():
             setattr(self, k, np.ascontiguousarray(v))
+        if "n_bond_slots" not in scalars:  # before the bond slots moved: every bond in its slot
+            scalars = dict(scalars, n_bond_slots=scalars["n_bonds"])
+            self.bond_of = np.arange(int(scalars["n_bonds"]), dtype=np.int32)
         for k in cls.STATE_SCALARS:
             v = scalars[k]
             if k == "has_ext":
@@ -288,6 +326,9 @@ class Scene:
             self.crack_bond[: len(k)] = k
             for name, v in per_bond.items():
                 getattr(self, name)[: len(k)] = v[k]
+        if "crack_a" not in arrays:  # before the log kept the spheres: the bonds were in their slots
+            self.crack_a = self.ia[self.crack_bond].astype(np.int32)
+            self.crack_b = self.ib[self.crack_bond].astype(np.int32)
         if "wall_normal" not in arrays:  # a checkpoint written before the walls
             walls.no_walls(self)
         return self

@@ -148,8 +148,8 @@ def _zero(fn_out, pen_out, k):
 
 
 @njit(**JIT_FLAGS)
-def record_cracks(step, n_new, n_bonds, broken_step, ia, ib, state, init_d, shear, pos, radius, mat, n_cracks,
-                  crack_bond, crack_point, crack_normal, crack_energy):
+def record_cracks(step, n_new, n_bond_slots, bond_of, broken_step, ia, ib, state, init_d, shear, pos, radius, mat,
+                  n_cracks, crack_bond, crack_a, crack_b, crack_point, crack_normal, crack_energy):
     """Append the rupture record of every bond that broke at ``step`` to the crack log, in bond order.
 
     Run after :func:`interaction_forces` and before the spheres move, so it sees the positions the law
@@ -157,7 +157,8 @@ def record_cracks(step, n_new, n_bonds, broken_step, ia, ib, state, init_d, shea
     ``n`` (a to b) and the elastic energy the bond held, ``1/2 kn D^2 + 1/2 |Fs|^2 / ks`` [J] (D at
     rupture; ``Fs`` the stored shear force of a tensile rupture, the force capped at the Mohr-Coulomb
     limit of a shear rupture: the law leaves either in ``shear``).  Log rows ``n_cracks..``:
-    ``crack_bond`` (bond index), ``crack_point``, ``crack_normal``, ``crack_energy``; ``n_new`` bonds broke
+    ``crack_bond`` (bond index), ``crack_a``, ``crack_b`` (its spheres), ``crack_point``, ``crack_normal``,
+    ``crack_energy``; bonds in slot order, which is bond order (``bond_of``); ``n_new`` bonds broke
     at ``step`` (what :func:`interaction_forces` returned).  Returns the new
     row count, or ``-(rows needed)`` without writing anything when the log is too short.  Then sets
     the shear force of the erased ones to 0 (the force of an erased slot is 0)."""
@@ -165,14 +166,18 @@ def record_cracks(step, n_new, n_bonds, broken_step, ia, ib, state, init_d, shea
     if n_cracks + n_new > crack_bond.shape[0]:
         return -(n_cracks + n_new)
     r = n_cracks
-    for k in range(n_bonds):
-        if broken_step[k] != step:
+    for k in range(n_bond_slots):
+        bond = bond_of[k]
+        if broken_step[bond] != step:
             continue
         a = ia[k]
-        ra, rb, _, nx, ny, nz, pen = _pair_geometry(a, ib[k], pos, radius)
+        b = ib[k]
+        ra, rb, _, nx, ny, nz, pen = _pair_geometry(a, b, pos, radius)
         knk, ksk = pair_stiffness(ra, rb, young, poisson)
         lever = ra - 0.5 * pen
-        crack_bond[r] = k
+        crack_bond[r] = bond
+        crack_a[r] = a
+        crack_b[r] = b
         crack_point[r, 0] = pos[a, 0] + lever * nx
         crack_point[r, 1] = pos[a, 1] + lever * ny
         crack_point[r, 2] = pos[a, 2] + lever * nz
@@ -202,8 +207,8 @@ def _put(u, shear, normal, fn_out, pen_out, sx, sy, sz, nx, ny, nz, fn, pen):
 
 
 @njit(**JIT_FLAGS)
-def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt, mat, step, n_bonds,
-             broken_mode, broken_step, fn_out, pen_out):
+def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt, mat, step, n_bond_slots,
+             bond_of, broken_mode, broken_step, fn_out, pen_out):
     """The law on interaction ``k``, every branch of it (arguments as :func:`interaction_forces`).
 
     The reference form of the law: :func:`interaction_forces` evaluates the common case of
@@ -230,9 +235,9 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
     # opened past its rupture opening (eq. 3.10)
     if (d < 0.0) & ((st != BONDED) | ((fn_max > 0.0) & (-d > d_rupture))):
         state[k] = DEAD
-        if bonded and k < n_bonds:  # its record: record_cracks, from the shear force left in place
-            broken_mode[k] = MODE_TENSILE
-            broken_step[k] = step
+        if bonded and k < n_bond_slots:  # its record: record_cracks, from the shear force left in place
+            broken_mode[bond_of[k]] = MODE_TENSILE
+            broken_step[bond_of[k]] = step
         else:  # an erased slot carries no force (fn, pen and shear 0); a broken bond's, once recorded
             shear[k, 0] = 0.0
             shear[k, 1] = 0.0
@@ -285,9 +290,9 @@ def _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, ra
             sy = 0.0
             sz = 0.0
         if st == BONDED:
-            if k < n_bonds:  # its record: record_cracks, from the capped shear force stored below
-                broken_mode[k] = MODE_SHEAR
-                broken_step[k] = step
+            if k < n_bond_slots:  # its record: record_cracks, from the capped shear force stored below
+                broken_mode[bond_of[k]] = MODE_SHEAR
+                broken_step[bond_of[k]] = step
             if d < 0.0:
                 state[k] = DEAD
                 shear[k, 0] = sx
@@ -404,18 +409,19 @@ def balanced_parts(n_act, state, n_parts):
 
 @njit(**PAR_FLAGS)
 def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
-                       radius, dt, mat, step, n_bonds, broken_mode, broken_step, fn_out, pen_out):
+                       radius, dt, mat, step, n_bond_slots, bond_of, broken_mode, broken_step, fn_out, pen_out):
     """Evaluate the JCFPM law on interactions ``0..n_act-1`` (one step).
 
     One material: ``kn``, ``ks`` (eq. 4.4-4.5), ``fn_max = t A``, ``fs_max = c A`` and
     ``tan(phi)`` follow from the radii and the state (bond: ``tan_b``, frictional:
     ``tan_c``), so they are computed here rather than stored: the kernel is limited
     by memory traffic.  Updates each interaction's own state (``state``, ``shear``
-    (m,3) [N], ``normal`` (m,3), ``dmax`` [m], breakage records of bonds
-    ``k < n_bonds``) and writes its normal force on b, ``fn_out`` [N] (along ``normal``: the force on b
+    (m,3) [N], ``normal`` (m,3), ``dmax`` [m], breakage records of the bonds in slots
+    ``k < n_bond_slots``, bond ``bond_of[k]``) and writes its normal force on b, ``fn_out`` [N] (along ``normal``: the force on b
     is ``fn n + shear``; an erased slot has fn, pen and shear 0), and the
-    penetration ``pen_out`` [m] (lever arm of sphere i: ``R_i - pen/2``).  A bond ``k < n_bonds``
-    that breaks gets ``broken_mode[k]`` and ``broken_step[k] = step``; its record (contact point,
+    penetration ``pen_out`` [m] (lever arm of sphere i: ``R_i - pen/2``).  A bond in slot
+    ``k < n_bond_slots`` that breaks gets ``broken_mode[j]`` and ``broken_step[j] = step``, ``j = bond_of[k]``;
+    its record (contact point,
     normal, energy) is :func:`record_cracks`' to write, from what this leaves in ``shear``.  Returns
     the number of bonds broken.  Each
     iteration touches only its own interaction: no shared writes, so the result does
@@ -581,8 +587,8 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                         if state[u] == DEAD:  # an erased slot: as it was
                             continue
                         _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt,
-                                 mat, step, n_bonds, broken_mode, broken_step, fn_out, pen_out)
-                        if k < n_bonds and broken_step[k] == step:
+                                 mat, step, n_bond_slots, bond_of, broken_mode, broken_step, fn_out, pen_out)
+                        if k < n_bond_slots and broken_step[bond_of[k]] == step:
                             n_broken += 1
                 continue
             # a sparser chunk: its live interactions' own state into the buffers, phase 2 there
@@ -615,8 +621,8 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                 k = idx[c]
                 if rare[c] != 0:
                     _law_one(k, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel, radius, dt,
-                             mat, step, n_bonds, broken_mode, broken_step, fn_out, pen_out)
-                    if k < n_bonds and broken_step[k] == step:
+                             mat, step, n_bond_slots, bond_of, broken_mode, broken_step, fn_out, pen_out)
+                    if k < n_bond_slots and broken_step[bond_of[k]] == step:
                         n_broken += 1
                     continue
                 _put(np.uint64(k), shear, normal, fn_out, pen_out, bsx[c], bsy[c], bsz[c], bnx[c], bny[c], bnz[c],
@@ -701,15 +707,15 @@ GROW_CRACKS = 3
 
 
 @njit(**JIT_FLAGS)
-def run_steps(n_steps, step0, resume, n_act, n_bonds, n_csr,
+def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
               ia, ib, state, init_d, dmax, shear, normal, fn, pen,
-              broken_mode, broken_step, cracks, ptr, ent, cand_a, cand_b, cand_link, flag,
+              bond_of, broken_mode, broken_step, cracks, ptr, ent, cand_a, cand_b, cand_link, flag,
               pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref,
               dt, damping, mat, rebuild_disp2, walls):
     """Advance ``n_steps`` steps from step number ``step0`` without returning to Python.
 
     One step, in Yade's engine order: detect new contacts -> law on every interaction (and the
-    records of the bonds it broke into the crack log ``cracks`` = ``(n_cracks (1,) int64, bond,
+    records of the bonds it broke into the crack log ``cracks`` = ``(n_cracks (1,) int64, bond, a, b,
     point, normal, energy)``, :func:`record_cracks`) -> sum forces on spheres (core reduction) ->
     rigid walls' contacts, if the scene has walls (``walls``: :func:`jcfpm.core.walls.kernel_args`)
     -> leapfrog with damping and the scene's boundary (core integrator).  Returns
@@ -722,7 +728,7 @@ def run_steps(n_steps, step0, resume, n_act, n_bonds, n_csr,
     """
     n = pos.shape[0]
     has_walls = walls[0].shape[0] > 0
-    n_cracks, crack_bond, crack_point, crack_normal, crack_energy = cracks
+    n_cracks, crack_bond, crack_a, crack_b, crack_point, crack_normal, crack_energy = cracks
     for s in range(n_steps):
         if not (resume and s == 0):
             n_new = mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag)
@@ -733,10 +739,12 @@ def run_steps(n_steps, step0, resume, n_act, n_bonds, n_csr,
                     return s, GROW, n_act
                 n_act = r
             n_broken = interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
-                                          radius, dt, mat, step0 + s, n_bonds, broken_mode, broken_step, fn, pen)
+                                          radius, dt, mat, step0 + s, n_bond_slots, bond_of, broken_mode, broken_step,
+                                          fn, pen)
             if n_broken > 0:
-                r = record_cracks(step0 + s, n_broken, n_bonds, broken_step, ia, ib, state, init_d, shear, pos,
-                                  radius, mat, n_cracks[0], crack_bond, crack_point, crack_normal, crack_energy)
+                r = record_cracks(step0 + s, n_broken, n_bond_slots, bond_of, broken_step, ia, ib, state, init_d,
+                                  shear, pos, radius, mat, n_cracks[0], crack_bond, crack_a, crack_b, crack_point,
+                                  crack_normal, crack_energy)
                 if r < 0:
                     return s, GROW_CRACKS, n_act
                 n_cracks[0] = r
@@ -791,7 +799,7 @@ def make_bonds(sc, pairs):
 
 
 def _cracks(sc):
-    return (sc.n_cracks, sc.crack_bond, sc.crack_point, sc.crack_normal, sc.crack_energy)
+    return (sc.n_cracks, sc.crack_bond, sc.crack_a, sc.crack_b, sc.crack_point, sc.crack_normal, sc.crack_energy)
 
 
 def record_step_cracks(sc, step, n_new=None):
@@ -800,9 +808,9 @@ def record_step_cracks(sc, step, n_new=None):
     if n_new is None:
         n_new = int(np.count_nonzero(sc.broken_step[: sc.n_bonds] == step))
     while True:
-        r = record_cracks(step, n_new, sc.n_bonds, sc.broken_step, sc.ia, sc.ib, sc.state, sc.init_d, sc.shear,
-                          sc.pos, sc.radius, sc.mat, int(sc.n_cracks[0]), sc.crack_bond, sc.crack_point,
-                          sc.crack_normal, sc.crack_energy)
+        r = record_cracks(step, n_new, sc.n_bond_slots, sc.bond_of, sc.broken_step, sc.ia, sc.ib, sc.state,
+                          sc.init_d, sc.shear, sc.pos, sc.radius, sc.mat, int(sc.n_cracks[0]), sc.crack_bond,
+                          sc.crack_a, sc.crack_b, sc.crack_point, sc.crack_normal, sc.crack_energy)
         if r >= 0:
             sc.n_cracks[0] = r
             return
@@ -811,9 +819,9 @@ def record_step_cracks(sc, step, n_new=None):
 
 def advance(sc, n_steps, damping, resume=False):
     """One call of :func:`run_steps` on scene ``sc``: ``(steps_done, code, n_act)``."""
-    return run_steps(n_steps, sc.step, resume, sc.n_act, sc.n_bonds, sc.n_csr,
+    return run_steps(n_steps, sc.step, resume, sc.n_act, sc.n_bond_slots, sc.n_csr,
                      sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
-                     sc.fn, sc.pen, sc.broken_mode, sc.broken_step, _cracks(sc), sc.ptr, sc.ent,
+                     sc.fn, sc.pen, sc.bond_of, sc.broken_mode, sc.broken_step, _cracks(sc), sc.ptr, sc.ent,
                      sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
                      sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia,
                      sc.fixed, sc.f_ext, sc.has_ext, sc.f, sc.t, sc.pos_ref,
@@ -825,8 +833,8 @@ def compute_forces(sc, step=0):
     and the sphere sums ``f``, ``t`` (with the walls' contacts, the walls where they stand at
     ``step``), without moving anything (updates the interactions' own state)."""
     n_broken = interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
-                                  sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
-                                  sc.broken_mode, sc.broken_step, sc.fn, sc.pen)
+                                  sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bond_slots,
+                                  sc.bond_of, sc.broken_mode, sc.broken_step, sc.fn, sc.pen)
     if n_broken:
         record_step_cracks(sc, step, n_broken)
     gather_forces(sc.n, sc.ptr, sc.ent, sc.fn, sc.shear, sc.normal, sc.pen, sc.radius, sc.f, sc.t)

@@ -207,8 +207,7 @@ class LoadTest:
             h[k].append(row[k])
         cause = self._divergence(sig, ke)
         if cause:
-            zmax = int(np.max(np.bincount(np.concatenate([sc.ia[: sc.n_bonds], sc.ib[: sc.n_bonds]]),
-                                          minlength=sc.n))) if sc.n_bonds else 0
+            zmax = int(np.max(np.bincount(np.concatenate(sc.bond_pairs()), minlength=sc.n))) if sc.n_bonds else 0
             self.status = (f"diverged at step {sc.step}: {cause}; time step too large for this coordination "
                            f"({sc.coordination():.1f} bonds per sphere, up to {zmax}): "
                            f"try dt_safety <= {0.5 * p['dt_safety']:g}")
@@ -278,7 +277,9 @@ class LoadTest:
 
         def bond_ids():  # in the input order, int32 all the way (no int64 temporaries of every bond)
             order = sc.order.astype(np.int32)
-            a_in, b_in = order[sc.ia[: sc.n_bonds]], order[sc.ib[: sc.n_bonds]]
+            a, b = sc.bond_pairs()
+            a_in, b_in = order[a], order[b]
+            del a, b
             ids = np.empty((sc.n_bonds, 2), dtype=np.int32)
             np.minimum(a_in, b_in, out=ids[:, 0])
             np.maximum(a_in, b_in, out=ids[:, 1])

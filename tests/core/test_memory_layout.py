@@ -65,14 +65,19 @@ def test_released_neighbour_list_is_rebuilt_before_stepping():
 
 def test_a_checkpoint_of_the_earlier_layout_continues_bit_for_bit():
     """A checkpoint written before the crack log and the stored normal force (per-bond crack records,
-    a force vector per slot) is converted on reading: the run continues as if it had never stopped."""
+    a force vector per slot), and before the rebuilds dropped broken bonds' slots (every bond in its
+    slot, no slot-to-bond map, no spheres in the crack log), is converted on reading: the run
+    continues as if it had never stopped."""
     sc = _scene()
+    sc.compact = lambda: Scene.compact(sc, keep_bonds=True)  # the earlier layout: bonds stay in their slots
     r = float(sc.radius.mean())
     sc.pos += np.random.default_rng(1).uniform(-0.03 * r, 0.03 * r, sc.pos.shape)  # strained at random: bonds break
     sc.advance(200)
     arrays, scalars = sc.checkpoint_state()
     assert sc.n_cracks[0] > 5
-    old = {k: v.copy() for k, v in arrays.items() if k not in ("fn", "n_cracks") + Scene.CRACK_LOG}
+    old = {k: v.copy() for k, v in arrays.items()
+           if k not in ("fn", "n_cracks", "bond_of") + Scene.CRACK_LOG + Scene.CRACK_PAIRS}
+    scalars = {k: v for k, v in scalars.items() if k != "n_bond_slots"}
     old["force"] = sc.contact_force(slice(None))
     old["shear"][sc.state == contact.DEAD] = 1.0  # the earlier law left an erased slot's shear force alone
     bond, point, normal, energy = sc.crack_log()
@@ -82,7 +87,10 @@ def test_a_checkpoint_of_the_earlier_layout_continues_bit_for_bit():
     old["crack_energy"] = np.zeros(nb, np.float32)
     old["crack_point"][bond], old["crack_normal"][bond], old["crack_energy"][bond] = point, normal, energy
     back = Scene.from_checkpoint_state(old, scalars, sc.params)
+    back.compact = lambda: Scene.compact(back, keep_bonds=True)
     for a, b in zip(back.crack_log(), sc.crack_log()):
+        assert np.array_equal(a, b)
+    for a, b in zip(back.bond_pairs(), sc.bond_pairs()):
         assert np.array_equal(a, b)
     np.testing.assert_allclose(back.contact_force(), sc.contact_force(), rtol=0, atol=1e-12 * np.abs(sc.fn).max())
     sc.advance(100)
@@ -90,3 +98,38 @@ def test_a_checkpoint_of_the_earlier_layout_continues_bit_for_bit():
     for k in ("pos", "vel", "angvel", "state", "broken_mode"):
         assert np.array_equal(getattr(back, k), getattr(sc, k)), k
     assert back.n_cracks[0] == sc.n_cracks[0]
+
+
+def _datasets(path):
+    import h5py
+
+    out = {}
+    with h5py.File(path, "r") as f:
+        f.visititems(lambda name, obj: out.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None)
+    return out
+
+
+def test_rebuilds_drop_broken_bond_slots_and_change_no_result(tmp_path, monkeypatch):
+    """Compaction of the broken bonds' slots at each rebuild (Scene.compact) moves the bonds left to
+    lower slots; every output of a run to failure (curve, positions, crack log, per-bond and
+    per-sphere records, events) is the same, bit for bit, as with the bonds kept in their slots."""
+    from jcfpm.api import simulate
+
+    orig = Scene.compact
+    slots = []
+
+    def spy(self, keep_bonds=False):
+        orig(self, keep_bonds)
+        slots.append((self.n_bond_slots, self.n_bonds, self.n_act))
+
+    monkeypatch.setattr(Scene, "compact", spy)
+    params = {"threads": 1, "yade_compat": True}
+    simulate(PACK, params, tmp_path / "moved.h5", checkpoint_every_s=0, log=lambda *a: None)
+    n_bonds = slots[0][1]
+    assert slots[-1][0] < 0.9 * n_bonds  # the broken bonds' slots were dropped (over a tenth of them)
+    monkeypatch.setattr(Scene, "compact", lambda self: orig(self, keep_bonds=True))
+    simulate(PACK, params, tmp_path / "kept.h5", checkpoint_every_s=0, log=lambda *a: None)
+    moved, kept = _datasets(tmp_path / "moved.h5"), _datasets(tmp_path / "kept.h5")
+    assert sorted(moved) == sorted(kept) and len(moved) > 40 and "cracks/bond" in moved
+    for name, v in kept.items():
+        assert np.array_equal(moved[name], v, equal_nan=v.dtype.kind == "f"), name

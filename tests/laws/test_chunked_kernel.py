@@ -48,8 +48,8 @@ def _arrays(sc):
 
 def _run_chunked(sc, step):
     n = contact.interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
-                                   sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds,
-                                   sc.broken_mode, sc.broken_step, sc.fn, sc.pen)
+                                   sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bond_slots,
+                                   sc.bond_of, sc.broken_mode, sc.broken_step, sc.fn, sc.pen)
     assert n == np.count_nonzero(sc.broken_step == step)  # the count it returns: every bond it broke
     contact.record_step_cracks(sc, step)
 
@@ -58,8 +58,8 @@ def _run_one_by_one(sc, step):
     for k in range(sc.n_act):
         if sc.state[k] != contact.DEAD:
             contact._law_one(k, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal, sc.pos, sc.vel,
-                             sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bonds, sc.broken_mode, sc.broken_step,
-                             sc.fn, sc.pen)
+                             sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bond_slots, sc.bond_of, sc.broken_mode,
+                             sc.broken_step, sc.fn, sc.pen)
     contact.record_step_cracks(sc, step)
 
 
