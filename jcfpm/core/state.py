@@ -202,6 +202,19 @@ class Scene:
         self.n_bond_slots = n_kept
         self.n_act = m
 
+    #: between rebuilds, :meth:`advance` drops the erased slots (:meth:`drop_erased`) once more than this
+    #: share of the interactions is erased: the law's in-place path wants chunks 7/8 live
+    DROP_ERASED_SHARE = 1.0 / 16.0
+
+    def drop_erased(self):
+        """:meth:`compact` between two rebuilds: the neighbour list kept, the CSR rebuilt and the
+        candidates relinked to the moved slots.  The same bits: the interactions that were past the
+        CSR (the reduction's tail, added in slot order after the CSR sums) join their spheres' CSR
+        entries last, in the same order, with the same arithmetic."""
+        self.compact()
+        self.rebuild_csr()
+        self.cand_link = link_candidates(self.cand_a, self.cand_b, self.ptr, self.ent, self.ia, self.ib, self.state)
+
     def rebuild_csr(self):
         self.ptr, self.ent = build_csr(self.n, self.n_act, self.ia, self.ib, self.state)
         self.n_csr = self.n_act
@@ -269,6 +282,8 @@ class Scene:
             elif code == law.GROW_CRACKS:  # the law has run on this step; its cracks, then the rest of it
                 law.record_step_cracks(self, self.step)
                 resume = True
+            elif self.n_act - np.count_nonzero(self.state[: self.n_act]) > self.DROP_ERASED_SHARE * self.n_act:
+                self.drop_erased()
 
     def compute_forces(self, step=0):
         """Evaluate the contact law and sphere forces ``f``, torques ``t`` at the current

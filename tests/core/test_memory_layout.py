@@ -110,9 +110,10 @@ def _datasets(path):
 
 
 def test_rebuilds_drop_broken_bond_slots_and_change_no_result(tmp_path, monkeypatch):
-    """Compaction of the broken bonds' slots at each rebuild (Scene.compact) moves the bonds left to
-    lower slots; every output of a run to failure (curve, positions, crack log, per-bond and
-    per-sphere records, events) is the same, bit for bit, as with the bonds kept in their slots."""
+    """Compaction of the broken bonds' slots at each rebuild (Scene.compact) and between rebuilds
+    (Scene.drop_erased) moves the bonds left to lower slots; every output of a run to failure (curve,
+    positions, crack log, per-bond and per-sphere records, events) is the same, bit for bit, as with
+    the bonds kept in their slots and no compaction between rebuilds (the layout before)."""
     from jcfpm.api import simulate
 
     orig = Scene.compact
@@ -122,12 +123,17 @@ def test_rebuilds_drop_broken_bond_slots_and_change_no_result(tmp_path, monkeypa
         orig(self, keep_bonds)
         slots.append((self.n_bond_slots, self.n_bonds, self.n_act))
 
+    drops = []
+    orig_drop = Scene.drop_erased
     monkeypatch.setattr(Scene, "compact", spy)
+    monkeypatch.setattr(Scene, "drop_erased", lambda self: (drops.append(self.step), orig_drop(self)))
     params = {"threads": 1, "yade_compat": True}
     simulate(PACK, params, tmp_path / "moved.h5", checkpoint_every_s=0, log=lambda *a: None)
     n_bonds = slots[0][1]
     assert slots[-1][0] < 0.9 * n_bonds  # the broken bonds' slots were dropped (over a tenth of them)
+    assert len(drops) > 5  # and between rebuilds too
     monkeypatch.setattr(Scene, "compact", lambda self: orig(self, keep_bonds=True))
+    monkeypatch.setattr(Scene, "DROP_ERASED_SHARE", 2.0)  # never
     simulate(PACK, params, tmp_path / "kept.h5", checkpoint_every_s=0, log=lambda *a: None)
     moved, kept = _datasets(tmp_path / "moved.h5"), _datasets(tmp_path / "kept.h5")
     assert sorted(moved) == sorted(kept) and len(moved) > 40 and "cracks/bond" in moved
