@@ -75,17 +75,16 @@ def unit_rows(v):
         return v / np.linalg.norm(v, axis=1, keepdims=True)
 
 
-def crack_table(broken_mode, broken_step, crack_log, ia, ib, radius, order, dt, strain_of_steps):
+def crack_table(broken_mode, broken_step, crack_log, crack_spheres, radius, order, dt, strain_of_steps):
     """The ``cracks`` rows (module docstring) from the scene's crack log.
 
-    crack_log: ``Scene.crack_log()``, (bond, point, normal, energy) per rupture; ia, ib: every bond's
-    spheres (``Scene.bond_pairs()``), and radius, in the stored order; order: input index of
-    each stored sphere; strain_of_steps: steps -> strain [-]."""
-    nb = len(broken_mode)
+    crack_log: ``Scene.crack_log()``, (bond, point, normal, energy) per rupture; crack_spheres:
+    ``Scene.crack_spheres()``, the two spheres of each row; they and radius in the stored order; order:
+    input index of each stored sphere; strain_of_steps: steps -> strain [-]."""
     bond, crack_point, crack_normal, crack_energy = crack_log
     k = bond.astype(np.int64)  # in the log's order: by step, then bond (a converted checkpoint's too)
     steps = broken_step[k].astype(np.int64)
-    a, b = ia[:nb][k], ib[:nb][k]
+    a, b = crack_spheres[0].astype(np.int64), crack_spheres[1].astype(np.int64)
     rmin = np.minimum(radius[a], radius[b])
     return {
         "step": steps,
@@ -270,17 +269,13 @@ def gutenberg_richter(mags, bin_width=0.1):
     return {"mc": mc, "b": b, "b_err": b / math.sqrt(len(sel)), "a": math.log10(len(sel)) + b * mc, "n": len(sel)}
 
 
-def sphere_damage(broken_mode, ia, ib, n, inv):
-    """Per sphere (input order): tensile and shear ruptures of its bonds, initial bonds, and Yade's
-    damage index (broken / initial bonds, JCFpmState.damageIndex; 0 for a sphere without bonds).
-    ia, ib: every bond's spheres, stored order (``Scene.bond_pairs()``)."""
-    nb = len(broken_mode)
-    a, b = ia[:nb], ib[:nb]
-    out = {}
-    for name, m in (("sphere_broken_tensile", 1), ("sphere_broken_shear", 2)):
-        sel = broken_mode == m
-        out[name] = (np.bincount(a[sel], minlength=n) + np.bincount(b[sel], minlength=n))[inv].astype(np.int32)
-    init = (np.bincount(a, minlength=n) + np.bincount(b, minlength=n))[inv].astype(np.int32)
+def sphere_damage(sc, inv):
+    """Per sphere (input order, ``inv``: the stored index of each input sphere) of scene ``sc``: tensile
+    and shear ruptures of its bonds, initial bonds, and Yade's damage index (broken / initial bonds,
+    JCFpmState.damageIndex; 0 for a sphere without bonds)."""
+    init, tensile, shear = sc.bond_counts()
+    out = {"sphere_broken_tensile": tensile[inv], "sphere_broken_shear": shear[inv]}
+    init = init[inv]
     out["sphere_bonds_initial"] = init
     brk = out["sphere_broken_tensile"] + out["sphere_broken_shear"]
     out["sphere_damage"] = np.where(init > 0, brk / np.maximum(init, 1), 0.0)
@@ -292,11 +287,9 @@ def run_records(test):
     from .scenes.base import strain_at_steps
 
     sc, p = test.sc, test.params
-    ia, ib = sc.bond_pairs()
-    cr = crack_table(sc.broken_mode, sc.broken_step, sc.crack_log(), ia, ib, sc.radius, sc.order, sc.dt,
-                     lambda s: strain_at_steps(s, test.hist))
+    cr = crack_table(sc.broken_mode, sc.broken_step, sc.crack_log(), sc.crack_spheres(), sc.radius, sc.order,
+                     sc.dt, lambda s: strain_at_steps(s, test.hist))
     events, ev = cluster_events(cr, p["young"], p["density"], sc.dt)
     cr.pop("window_radius")
     cr["event"] = ev
-    return cr, events, event_attrs(p["young"], p["density"], sc.dt), sphere_damage(sc.broken_mode, ia, ib, sc.n,
-                                                                                     test.inv)
+    return cr, events, event_attrs(p["young"], p["density"], sc.dt), sphere_damage(sc, test.inv)

@@ -119,7 +119,7 @@ def sphere_fields(test, ref_pos):
     from .acoustic import sphere_damage
 
     sc, inv = test.sc, test.inv
-    dmg = sphere_damage(sc.broken_mode, *sc.bond_pairs(), sc.n, inv)  # input order
+    dmg = sphere_damage(sc, inv)  # input order
     pos = sc.pos[inv]
     return pos, {
         "radius": sc.radius[inv],
@@ -140,8 +140,8 @@ def crack_fields(test):
     bond, point, normal, energy = sc.crack_log()  # recorded by the law at rupture (single precision)
     srt = np.argsort(bond, kind="stable")  # in bond order
     k = bond[srt].astype(np.int64)
-    ia, ib = sc.bond_pairs()
-    a, b = ia[k], ib[k]
+    crack_a, crack_b = sc.crack_spheres()
+    a, b = crack_a[srt].astype(np.int64), crack_b[srt].astype(np.int64)
     pts = point[srt].astype(np.float64)
     rmin = np.minimum(sc.radius[a], sc.radius[b])
     steps = sc.broken_step[k]

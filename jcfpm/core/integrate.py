@@ -1,4 +1,4 @@
-"""Force reduction and time integration: numba kernels only.
+"""Force reduction and time integration, and the interaction slots' bookkeeping: numba kernels only.
 
 Reduction: each sphere sums the forces of its live interactions in a fixed order given by
 a CSR list (``ptr``, ``ent``, built at each neighbour-list rebuild; entry ``e >= 0`` means the sphere is side a of
@@ -83,6 +83,33 @@ def compact_rows(arr, keep, end):
     for j in range(keep.shape[0], end):
         for c in range(w):
             arr[j, c] = 0
+
+
+@njit(**JIT_FLAGS)
+def bond_counts(n, n_bond_slots, ia, ib, bond_of, broken_mode, n_cracks, crack_bond, crack_a, crack_b):
+    """Per sphere (n,) int32: bonds at step 0, and those broken in tension (mode 1) and in shear (mode 2),
+    from the unbroken bonds in their slots (``k < n_bond_slots``, bond ``bond_of[k]``) and the crack log
+    (one row per broken bond, with its spheres), without a temporary per bond."""
+    init = np.zeros(n, dtype=np.int32)
+    tensile = np.zeros(n, dtype=np.int32)
+    shear = np.zeros(n, dtype=np.int32)
+    for k in range(n_bond_slots):
+        if broken_mode[bond_of[k]] == 0:
+            init[ia[k]] += 1
+            init[ib[k]] += 1
+    for r in range(n_cracks):
+        a = crack_a[r]
+        b = crack_b[r]
+        init[a] += 1
+        init[b] += 1
+        mode = broken_mode[crack_bond[r]]
+        if mode == 1:
+            tensile[a] += 1
+            tensile[b] += 1
+        elif mode == 2:
+            shear[a] += 1
+            shear[b] += 1
+    return init, tensile, shear
 
 
 @njit(**JIT_FLAGS)

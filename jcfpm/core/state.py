@@ -33,7 +33,7 @@ import numpy as np
 
 from ..laws import get_law
 from . import walls
-from .integrate import build_csr, compact_rows, link_candidates, live_slots
+from .integrate import bond_counts, build_csr, compact_rows, link_candidates, live_slots
 from .neighbours import pairs_within, spatial_order
 
 DEAD = 0  # the interaction state every law uses for an erased slot
@@ -121,6 +121,18 @@ class Scene:
         energy (m,) [J])``, single precision, in the order the bonds broke (views, not copies)."""
         m = int(self.n_cracks[0])
         return tuple(getattr(self, name)[:m] for name in self.CRACK_LOG)
+
+    def crack_spheres(self):
+        """The spheres (stored order) of the crack log's rows used so far: ``(a (m,), b (m,))`` int32
+        (views), row for row with :meth:`crack_log`."""
+        m = int(self.n_cracks[0])
+        return self.crack_a[:m], self.crack_b[:m]
+
+    def bond_counts(self):
+        """Per sphere, stored order, (n,) int32 each: ``(bonds at step 0, broken in tension, broken in
+        shear)``, counted without a temporary per bond (the output of a large run)."""
+        return bond_counts(self.n, self.n_bond_slots, self.ia, self.ib, self.bond_of, self.broken_mode,
+                           int(self.n_cracks[0]), self.crack_bond, self.crack_a, self.crack_b)
 
     def bond_pairs(self):
         """``(a, b)``, (n_bonds,) int32 each: the spheres (stored order) of every step-0 bond, from its

@@ -207,7 +207,7 @@ class LoadTest:
             h[k].append(row[k])
         cause = self._divergence(sig, ke)
         if cause:
-            zmax = int(np.max(np.bincount(np.concatenate(sc.bond_pairs()), minlength=sc.n))) if sc.n_bonds else 0
+            zmax = int(np.max(sc.bond_counts()[0])) if sc.n_bonds else 0
             self.status = (f"diverged at step {sc.step}: {cause}; time step too large for this coordination "
                            f"({sc.coordination():.1f} bonds per sphere, up to {zmax}): "
                            f"try dt_safety <= {0.5 * p['dt_safety']:g}")
