@@ -17,7 +17,8 @@ Interactions (capacity m, ``n_act`` used): the arrays the contact law declares
 The ``n_bonds`` bonds are made at step 0 (pairs within ``law.bond_range`` (Ra+Rb), thesis
 eq. 4.3) in bond order into the first slots; ``broken_mode`` / ``broken_step`` (n_bonds,) record
 each bond's fate by bond index.  A neighbour-list rebuild drops the erased slots, the broken bonds'
-too (:meth:`Scene.compact`: the law's chunks stay dense on a cracked specimen), keeping the order,
+too (:meth:`Scene.compact`: the law's chunks stay dense on a cracked specimen; between rebuilds
+:meth:`Scene.drop_erased` once many are erased), keeping the order,
 so the bonds still in place are the first ``n_bond_slots`` slots and ``bond_of[k]`` is the bond
 index of slot ``k < n_bond_slots`` (increasing in ``k``).  The crack log holds one row per broken
 bond, in the order they broke (step, then bond index): ``crack_bond`` (bond index), ``crack_a``,
