@@ -104,7 +104,8 @@ class Scene:
         self.crack_energy = np.zeros(cap, dtype=np.float32)
 
     CRACK_LOG = ("crack_bond", "crack_point", "crack_normal", "crack_energy")
-    #: the log's other columns: the broken bond's spheres (stored order), for :meth:`bond_pairs`
+    #: the log's other columns: the broken bond's spheres (stored order), for :meth:`crack_spheres`,
+    #: :meth:`bond_counts` and :meth:`bond_pairs`
     CRACK_PAIRS = ("crack_a", "crack_b")
 
     def grow_crack_log(self, need):
