@@ -161,8 +161,9 @@ def main(argv=None):
         contact.interaction_forces(m if k_act is None else k_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax,
                                    sc.shear, sc.normal, sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt,
                                    sc.mat, sc.step, sc.n_bond_slots, sc.bond_of, sc.broken_mode,
-                                   sc.broken_step, sc.fn, sc.pen)
+                                   sc.broken_step, sc.fn, sc.pen, broke)
 
+    broke = contact.all_chunks(m)
     t_force, _ = median_time(forces, R, restore)
     # same kernel on a working set that fits in L2 (first k interactions and their spheres)
     k_small = 8000  # about 1.5 MB of interaction data: fits the 2 MiB L2

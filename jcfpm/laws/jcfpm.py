@@ -149,7 +149,7 @@ def _zero(fn_out, pen_out, k):
 
 @njit(**JIT_FLAGS)
 def record_cracks(step, n_new, n_bond_slots, bond_of, broken_step, ia, ib, state, init_d, shear, pos, radius, mat,
-                  n_cracks, crack_bond, crack_a, crack_b, crack_point, crack_normal, crack_energy):
+                  n_cracks, crack_bond, crack_a, crack_b, crack_point, crack_normal, crack_energy, chunk_broke):
     """Append the rupture record of every bond that broke at ``step`` to the crack log, in bond order.
 
     Run after :func:`interaction_forces` and before the spheres move, so it sees the positions the law
@@ -161,36 +161,59 @@ def record_cracks(step, n_new, n_bond_slots, bond_of, broken_step, ia, ib, state
     ``crack_energy``; bonds in slot order, which is bond order (``bond_of``); ``n_new`` bonds broke
     at ``step`` (what :func:`interaction_forces` returned).  Returns the new
     row count, or ``-(rows needed)`` without writing anything when the log is too short.  Then sets
-    the shear force of the erased ones to 0 (the force of an erased slot is 0)."""
+    the shear force of the erased ones to 0 (the force of an erased slot is 0).
+
+    Only the chunks of :data:`CHUNK` slots flagged in ``chunk_broke`` (uint8, one per chunk) are looked
+    at: :func:`interaction_forces` flags those it broke a bond in (:func:`all_chunks` flags every one);
+    their flags are cleared once the records are written.  Scanning every bond slot was a serial pass
+    over all bonds at every step with a rupture, which a cracking specimen has at nearly every step."""
     young, poisson = mat[0], mat[1]
     if n_cracks + n_new > crack_bond.shape[0]:
         return -(n_cracks + n_new)
     r = n_cracks
-    for k in range(n_bond_slots):
-        bond = bond_of[k]
-        if broken_step[bond] != step:
+    for ch in range((n_bond_slots + CHUNK - 1) // CHUNK):
+        if chunk_broke[ch] == 0:
             continue
-        a = ia[k]
-        b = ib[k]
-        ra, rb, _, nx, ny, nz, pen = _pair_geometry(a, b, pos, radius)
-        knk, ksk = pair_stiffness(ra, rb, young, poisson)
-        lever = ra - 0.5 * pen
-        crack_bond[r] = bond
-        crack_a[r] = a
-        crack_b[r] = b
-        crack_point[r, 0] = pos[a, 0] + lever * nx
-        crack_point[r, 1] = pos[a, 1] + lever * ny
-        crack_point[r, 2] = pos[a, 2] + lever * nz
-        crack_normal[r, 0] = nx
-        crack_normal[r, 1] = ny
-        crack_normal[r, 2] = nz
-        crack_energy[r] = _held_energy(knk, ksk, pen - init_d[k], shear[k, 0], shear[k, 1], shear[k, 2])
-        r += 1
-        if state[k] == DEAD:  # recorded: an erased slot carries no force
-            shear[k, 0] = 0.0
-            shear[k, 1] = 0.0
-            shear[k, 2] = 0.0
+        chunk_broke[ch] = 0
+        for k in range(ch * CHUNK, min((ch + 1) * CHUNK, n_bond_slots)):
+            bond = bond_of[k]
+            if broken_step[bond] == step:
+                _record_one(k, bond, r, ia, ib, state, init_d, shear, pos, radius, young, poisson, crack_bond,
+                            crack_a, crack_b, crack_point, crack_normal, crack_energy)
+                r += 1
     return r
+
+
+@njit(**JIT_FLAGS)
+def _record_one(k, bond, r, ia, ib, state, init_d, shear, pos, radius, young, poisson, crack_bond, crack_a, crack_b,
+                crack_point, crack_normal, crack_energy):
+    """Row ``r`` of the crack log: the rupture record of bond ``bond``, in slot ``k`` (:func:`record_cracks`)."""
+    a = ia[k]
+    b = ib[k]
+    ra, rb, _, nx, ny, nz, pen = _pair_geometry(a, b, pos, radius)
+    knk, ksk = pair_stiffness(ra, rb, young, poisson)
+    lever = ra - 0.5 * pen
+    crack_bond[r] = bond
+    crack_a[r] = a
+    crack_b[r] = b
+    crack_point[r, 0] = pos[a, 0] + lever * nx
+    crack_point[r, 1] = pos[a, 1] + lever * ny
+    crack_point[r, 2] = pos[a, 2] + lever * nz
+    crack_normal[r, 0] = nx
+    crack_normal[r, 1] = ny
+    crack_normal[r, 2] = nz
+    crack_energy[r] = _held_energy(knk, ksk, pen - init_d[k], shear[k, 0], shear[k, 1], shear[k, 2])
+    if state[k] == DEAD:  # recorded: an erased slot carries no force
+        shear[k, 0] = 0.0
+        shear[k, 1] = 0.0
+        shear[k, 2] = 0.0
+
+
+def all_chunks(n_slots):
+    """``chunk_broke`` flags (uint8) for ``n_slots`` interaction slots, every chunk flagged: a
+    :func:`record_cracks` that looks at every bond slot."""
+    return np.ones((n_slots + CHUNK - 1) // CHUNK, dtype=np.uint8)
+
 
 
 @njit(**JIT_FLAGS)
@@ -409,7 +432,8 @@ def balanced_parts(n_act, state, n_parts):
 
 @njit(**PAR_FLAGS)
 def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
-                       radius, dt, mat, step, n_bond_slots, bond_of, broken_mode, broken_step, fn_out, pen_out):
+                       radius, dt, mat, step, n_bond_slots, bond_of, broken_mode, broken_step, fn_out, pen_out,
+                       chunk_broke):
     """Evaluate the JCFPM law on interactions ``0..n_act-1`` (one step).
 
     One material: ``kn``, ``ks`` (eq. 4.4-4.5), ``fn_max = t A``, ``fs_max = c A`` and
@@ -422,8 +446,9 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
     penetration ``pen_out`` [m] (lever arm of sphere i: ``R_i - pen/2``).  A bond in slot
     ``k < n_bond_slots`` that breaks gets ``broken_mode[j]`` and ``broken_step[j] = step``, ``j = bond_of[k]``;
     its record (contact point,
-    normal, energy) is :func:`record_cracks`' to write, from what this leaves in ``shear``.  Returns
-    the number of bonds broken.  Each
+    normal, energy) is :func:`record_cracks`' to write, from what this leaves in ``shear``, and its chunk
+    of :data:`CHUNK` slots gets ``chunk_broke[chunk] = 1`` (uint8, at least one per chunk) for it to look
+    at.  Returns the number of bonds broken.  Each
     iteration touches only its own interaction: no shared writes, so the result does
     not depend on thread scheduling.  ``mat``: :func:`material`.
 
@@ -590,6 +615,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                                  mat, step, n_bond_slots, bond_of, broken_mode, broken_step, fn_out, pen_out)
                         if k < n_bond_slots and broken_step[bond_of[k]] == step:
                             n_broken += 1
+                            chunk_broke[ch] = 1
                 continue
             # a sparser chunk: its live interactions' own state into the buffers, phase 2 there
             for c in range(nl):
@@ -624,6 +650,7 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
                              mat, step, n_bond_slots, bond_of, broken_mode, broken_step, fn_out, pen_out)
                     if k < n_bond_slots and broken_step[bond_of[k]] == step:
                         n_broken += 1
+                        chunk_broke[ch] = 1
                     continue
                 _put(np.uint64(k), shear, normal, fn_out, pen_out, bsx[c], bsy[c], bsz[c], bnx[c], bny[c], bnz[c],
                      bfn[c], bpen[c])
@@ -729,6 +756,7 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
     n = pos.shape[0]
     has_walls = walls[0].shape[0] > 0
     n_cracks, crack_bond, crack_a, crack_b, crack_point, crack_normal, crack_energy = cracks
+    chunk_broke = np.zeros((ia.shape[0] + CHUNK - 1) // CHUNK, dtype=np.uint8)  # the law's for the records
     for s in range(n_steps):
         if not (resume and s == 0):
             n_new = mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag)
@@ -740,11 +768,11 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
                 n_act = r
             n_broken = interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, vel, angvel,
                                           radius, dt, mat, step0 + s, n_bond_slots, bond_of, broken_mode, broken_step,
-                                          fn, pen)
+                                          fn, pen, chunk_broke)
             if n_broken > 0:
                 r = record_cracks(step0 + s, n_broken, n_bond_slots, bond_of, broken_step, ia, ib, state, init_d,
                                   shear, pos, radius, mat, n_cracks[0], crack_bond, crack_a, crack_b, crack_point,
-                                  crack_normal, crack_energy)
+                                  crack_normal, crack_energy, chunk_broke)
                 if r < 0:
                     return s, GROW_CRACKS, n_act
                 n_cracks[0] = r
@@ -810,7 +838,8 @@ def record_step_cracks(sc, step, n_new=None):
     while True:
         r = record_cracks(step, n_new, sc.n_bond_slots, sc.bond_of, sc.broken_step, sc.ia, sc.ib, sc.state,
                           sc.init_d, sc.shear, sc.pos, sc.radius, sc.mat, int(sc.n_cracks[0]), sc.crack_bond,
-                          sc.crack_a, sc.crack_b, sc.crack_point, sc.crack_normal, sc.crack_energy)
+                          sc.crack_a, sc.crack_b, sc.crack_point, sc.crack_normal, sc.crack_energy,
+                          all_chunks(sc.n_bond_slots))
         if r >= 0:
             sc.n_cracks[0] = r
             return
@@ -834,7 +863,7 @@ def compute_forces(sc, step=0):
     ``step``), without moving anything (updates the interactions' own state)."""
     n_broken = interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
                                   sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bond_slots,
-                                  sc.bond_of, sc.broken_mode, sc.broken_step, sc.fn, sc.pen)
+                                  sc.bond_of, sc.broken_mode, sc.broken_step, sc.fn, sc.pen, all_chunks(sc.n_act))
     if n_broken:
         record_step_cracks(sc, step, n_broken)
     gather_forces(sc.n, sc.ptr, sc.ent, sc.fn, sc.shear, sc.normal, sc.pen, sc.radius, sc.f, sc.t)

@@ -52,6 +52,7 @@ def test_law_common_case_is_vectorised():
     pos, rad, _ = read_packing(PACK)
     sc = Scene(pos, rad, validate_params(dict(yade_compat=True)))
     args = (sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal, sc.pos, sc.vel, sc.angvel,
-            sc.radius, sc.dt, sc.mat, 1, sc.n_bond_slots, sc.bond_of, sc.broken_mode, sc.broken_step, sc.fn, sc.pen)
+            sc.radius, sc.dt, sc.mat, 1, sc.n_bond_slots, sc.bond_of, sc.broken_mode, sc.broken_step, sc.fn, sc.pen,
+            contact.all_chunks(sc.n_act))
     ops = _vector_ops(contact.interaction_forces, *args)
     assert any("sqrt" in o for o in ops) or any("fdiv" in o for o in ops), ops  # distance, 1 / distance

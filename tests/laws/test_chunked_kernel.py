@@ -49,7 +49,8 @@ def _arrays(sc):
 def _run_chunked(sc, step):
     n = contact.interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
                                    sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bond_slots,
-                                   sc.bond_of, sc.broken_mode, sc.broken_step, sc.fn, sc.pen)
+                                   sc.bond_of, sc.broken_mode, sc.broken_step, sc.fn, sc.pen,
+                                   contact.all_chunks(sc.n_act))
     assert n == np.count_nonzero(sc.broken_step == step)  # the count it returns: every bond it broke
     contact.record_step_cracks(sc, step)
 
@@ -171,3 +172,34 @@ def test_parts_split_the_live_interactions_evenly():
     # fewer chunks than parts: every part at most one chunk, still covering all
     b, _ = contact.balanced_parts(5, state[:5], 5)
     assert list(b) == [0, 1, 1, 1, 1, 1]
+
+
+def test_the_records_come_from_the_flagged_chunks_only():
+    """record_cracks looks at the chunks the law flagged (``chunk_broke``) and clears their flags: with
+    the law's own flags it writes the same rows as a look at every bond slot, with no chunk flagged it
+    writes none, and it leaves every flag at 0."""
+    pos, rad, _ = read_packing(PACK)
+    sc = Scene(pos, rad, validate_params(dict(yade_compat=True)))
+    sc.grow_crack_log(sc.n_bonds)
+    step = 2
+    picked = np.array([3 * contact.CHUNK + 5, 3 * contact.CHUNK + 40, 7 * contact.CHUNK + 1, 11 * contact.CHUNK + 63])
+    sc.shear[picked, 0] = 1e4  # [N], far above c A: these four bonds break in shear, no other
+    flags = np.zeros((sc.n_act + contact.CHUNK - 1) // contact.CHUNK, dtype=np.uint8)
+    n = contact.interaction_forces(sc.n_act, sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
+                                   sc.pos, sc.vel, sc.angvel, sc.radius, sc.dt, sc.mat, step, sc.n_bond_slots,
+                                   sc.bond_of, sc.broken_mode, sc.broken_step, sc.fn, sc.pen, flags)
+    broke = np.unique(np.flatnonzero(sc.broken_step[sc.bond_of[: sc.n_bond_slots]] == step) // contact.CHUNK)
+    assert n == 4 and np.array_equal(broke, [3, 7, 11])
+    assert np.array_equal(np.flatnonzero(flags), broke)  # the law flagged exactly those
+    rows = {}
+    for name, chunk_flags in (("none", np.zeros_like(flags)), ("flagged", flags), ("all", contact.all_chunks(sc.n_act))):
+        r = contact.record_cracks(step, n, sc.n_bond_slots, sc.bond_of, sc.broken_step, sc.ia, sc.ib, sc.state,
+                                  sc.init_d, sc.shear.copy(), sc.pos, sc.radius, sc.mat, 0, sc.crack_bond,
+                                  sc.crack_a, sc.crack_b, sc.crack_point, sc.crack_normal, sc.crack_energy,
+                                  chunk_flags)
+        rows[name] = (r, sc.crack_bond[:r].copy(), sc.crack_energy[:r].copy())
+        assert not chunk_flags.any()  # cleared
+    assert rows["none"][0] == 0
+    assert rows["flagged"][0] == n
+    for a, b in zip(rows["flagged"], rows["all"]):
+        assert np.array_equal(a, b)
