@@ -245,12 +245,14 @@ SPHERE_BLOCK = 2048
 
 @njit(**PAR_FLAGS)
 def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref):
-    """One leapfrog step of every sphere.  Returns the largest squared displacement since ``pos_ref``
-    [m^2] (each block's in a scratch row of its own, not an array kept per sphere).
+    """One leapfrog step of every sphere.  Returns the two largest squared displacements since
+    ``pos_ref``, ``(d1^2, d2^2)`` with ``d1 >= d2`` [m^2], of two different spheres (0 for a second
+    one where there is one sphere; each block's in scratch rows of its own, not an array kept per
+    sphere): no pair can have closed more than ``d1 + d2`` of its gap since then.
 
     Branch-free over the spheres of a block, on flat views of the (n, 3) arrays, so that LLVM
     vectorises it (a blocked degree of freedom keeps its velocity by a select); the largest
-    displacement is taken in a second, scalar loop per block.  With ``has_ext`` the block's
+    displacements are taken in a second, scalar loop per block.  With ``has_ext`` the block's
     ``F + F_ext`` is summed first, into a block array of its own (``f`` itself is left as it was).
     The arithmetic per component is the scalar form's, bit for bit: ``v += dt a`` unless blocked,
     ``x += dt v``."""
@@ -264,6 +266,7 @@ def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt
     fe = f_ext.reshape(-1)
     n_blocks = (n + SPHERE_BLOCK - 1) // SPHERE_BLOCK
     block_max = np.zeros(n_blocks)
+    block_second = np.zeros(n_blocks)
     for blk in prange(n_blocks):
         i0 = blk * SPHERE_BLOCK
         i1 = min(n, i0 + SPHERE_BLOCK)
@@ -299,11 +302,33 @@ def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt
                 w1 = w0 + dt * damped_acceleration(tb[j], ii, w0, dt, damping)
                 wb[j] = w0 if xb[6 * i + 3 + c] != 0 else w1
             db[i] = d2
-        mx = 0.0
+        m1 = 0.0
+        m2 = 0.0
         for i in range(i1 - i0):
-            mx = max(mx, db[i])
-        block_max[blk] = mx
-    mx = 0.0
-    for b in range(n_blocks):
-        mx = max(mx, block_max[b])
-    return mx
+            d2 = db[i]
+            if d2 > m2:
+                if d2 > m1:
+                    m2 = m1
+                    m1 = d2
+                else:
+                    m2 = d2
+        block_max[blk] = m1
+        block_second[blk] = m2
+    return top_two(block_max, block_second)
+
+
+@njit(**JIT_FLAGS)
+def top_two(first, second):
+    """The two largest of the values in ``first`` and ``second`` (per-part largest and second largest,
+    ``first >= second`` element-wise): ``(largest, second largest)``."""
+    m1 = 0.0
+    m2 = 0.0
+    for b in range(first.shape[0]):
+        for d2 in (first[b], second[b]):
+            if d2 > m2:
+                if d2 > m1:
+                    m2 = m1
+                    m1 = d2
+                else:
+                    m2 = d2
+    return m1, m2

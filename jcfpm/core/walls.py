@@ -24,9 +24,10 @@ R_i, Yade Ip2: ``kn = 2 E R R / (R + R) = E R``):
 Candidates: the spheres whose centre is within ``R_i + s_wi + margin`` of the wall (the Verlet
 margin of the scene) when the neighbour list is built (:func:`rebuild`, called by
 ``Scene.rebuild_candidates``), kept in ascending sphere order per wall, each with its own
-shear force.  The step loop asks for a rebuild once a wall has moved more than half the
-margin from where it stood then (as it does for a sphere that has), so no sphere outside the
-list can reach a wall before the next rebuild.
+shear force.  The step loop asks for a rebuild once a wall's shift from where it stood then plus
+the largest displacement of a sphere exceed the margin (it counts a wall's shift as two
+displacements, the spheres' two largest otherwise), so no sphere outside the list can reach a
+wall before the next rebuild.
 
 Determinism: the kernel is serial, in wall order then candidate order, and adds each wall
 contact to the sphere's force after the core's fixed-order reduction, so the result does not
@@ -227,7 +228,7 @@ def wall_forces(step, dt, walls, pos, vel, angvel, radius, f, t):
 @njit(**JIT_FLAGS)
 def wall_shift2(step, dt, walls):
     """Largest squared distance [m^2] of a wall at step ``step`` from its position at the last
-    rebuild (the step loop rebuilds once it exceeds (margin/2)^2)."""
+    rebuild (the step loop's rebuild test counts it as two displacements, ``laws.jcfpm.run_steps``)."""
     normal, origin, wvel, tan_phi, ref, ptr, cand, shear, kn, ks, seat, wall_force, touching = walls
     time = step * dt
     mx = 0.0

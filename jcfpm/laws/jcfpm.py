@@ -726,6 +726,11 @@ def append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
 
 
 # ----------------------------------------------------------------------------- step loop
+#: :func:`run_steps` asks for a neighbour-list rebuild once the two largest displacements add up to this
+#: share of the Verlet margin (a hair under 1: round-off in the distances; the test of one sphere
+#: against half the margin rebuilt as often for one sphere squeezed out of a loaded layer, at about
+#: 1 m/s, as for the whole specimen)
+REBUILD_SHARE = 1.0 - 1e-6
 #: return codes of :func:`run_steps`
 DONE = 0
 REBUILD = 1
@@ -738,7 +743,7 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
               ia, ib, state, init_d, dmax, shear, normal, fn, pen,
               bond_of, broken_mode, broken_step, cracks, ptr, ent, cand_a, cand_b, cand_link, flag,
               pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref,
-              dt, damping, mat, rebuild_disp2, walls):
+              dt, damping, mat, rebuild_disp, walls):
     """Advance ``n_steps`` steps from step number ``step0`` without returning to Python.
 
     One step, in Yade's engine order: detect new contacts -> law on every interaction (and the
@@ -746,9 +751,10 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
     point, normal, energy)``, :func:`record_cracks`) -> sum forces on spheres (core reduction) ->
     rigid walls' contacts, if the scene has walls (``walls``: :func:`jcfpm.core.walls.kernel_args`)
     -> leapfrog with damping and the scene's boundary (core integrator).  Returns
-    ``(steps_done, code, n_act)``: ``DONE`` when the steps are done, ``REBUILD`` when a sphere (or a
-    wall) has moved more than half the Verlet margin since the last neighbour-list build (after
-    finishing that step), ``GROW`` when the interaction arrays are full (before the step, which is
+    ``(steps_done, code, n_act)``: ``DONE`` when the steps are done, ``REBUILD`` when the two largest
+    displacements since the last neighbour-list build (of spheres, or walls: a wall counts as two) add
+    up to more than ``rebuild_disp`` (the Verlet margin: no pair farther apart than that then can have
+    closed its gap; after finishing that step), ``GROW`` when the interaction arrays are full (before the step, which is
     then redone), ``GROW_CRACKS`` when the crack log is full (after the law, before its records:
     the caller grows the log, records the step's cracks and calls again with ``resume`` set, which
     takes the first step up after the law).
@@ -781,10 +787,14 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
             add_tail_forces(n_csr, n_act, ia, ib, fn, shear, normal, pen, radius, f, t)
         if has_walls:
             wall_forces(step0 + s, dt, walls, pos, vel, angvel, radius, f, t)
-        mx = leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref)
-        if has_walls:
-            mx = max(mx, wall_shift2(step0 + s + 1, dt, walls))
-        if mx > rebuild_disp2:
+        m1, m2 = leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref)
+        if has_walls:  # a wall's shift as two displacements: a sphere-wall pair closes d_sphere + d_wall
+            w2 = wall_shift2(step0 + s + 1, dt, walls)
+            if w2 > m2:
+                m2 = w2
+                if w2 > m1:
+                    m1 = w2
+        if np.sqrt(m1) + np.sqrt(m2) > rebuild_disp:
             return s + 1, REBUILD, n_act
     return n_steps, DONE, n_act
 
@@ -854,7 +864,7 @@ def advance(sc, n_steps, damping, resume=False):
                      sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
                      sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia,
                      sc.fixed, sc.f_ext, sc.has_ext, sc.f, sc.t, sc.pos_ref,
-                     sc.dt, damping, sc.mat, (0.5 * sc.margin) ** 2, _walls.kernel_args(sc))
+                     sc.dt, damping, sc.mat, REBUILD_SHARE * sc.margin, _walls.kernel_args(sc))
 
 
 def compute_forces(sc, step=0):

@@ -35,14 +35,15 @@ def test_leapfrog_step_and_blocked_axial_dof():
     fixed = np.zeros((n, 6), dtype=np.uint8)
     fixed[1, 2] = 1  # sphere 1: axial translation imposed
     dt, lam = 1e-2, 0.0
-    mx = integrate.leapfrog(n, f, t, pos, vel, w, mass, inertia, fixed, np.zeros((n, 3)), False, dt, lam,
-                            np.zeros((n, 3)))
+    m1, m2 = integrate.leapfrog(n, f, t, pos, vel, w, mass, inertia, fixed, np.zeros((n, 3)), False, dt, lam,
+                                np.zeros((n, 3)))
     assert np.allclose(vel[0], [0.005, 0.01, 0.015])
     assert np.allclose(pos[0], dt * vel[0])
     assert vel[1, 2] == -0.7 and pos[1, 2] == pytest.approx(-0.7 * dt)  # imposed axial velocity kept
     assert np.allclose(vel[1, :2], [0.005, 0.01])  # free laterally
     assert w[0, 0] == pytest.approx(dt * 0.5 / 0.1)
-    assert mx == pytest.approx(max(np.sum(pos ** 2, axis=1)))
+    d2 = np.sort(np.sum(pos ** 2, axis=1))  # squared displacements from the origin, the reference
+    assert d2[1] > d2[0] > 0 and (m1, m2) == (pytest.approx(d2[1]), pytest.approx(d2[0]))  # the two largest
 
 
 def _kinetic(sc, v):
@@ -151,3 +152,18 @@ def test_reduction_lists_live_interactions_only_and_sums_the_same():
     integrate.gather_forces(sc.n, ptr, ent, sc.fn, sc.shear, sc.normal, sc.pen, sc.radius, f_all, t_all)
     assert np.count_nonzero(f_live) > sc.n  # forces there to compare
     assert np.array_equal(f_live, f_all) and np.array_equal(t_live, t_all)
+
+
+def test_leapfrog_returns_the_two_largest_displacements_of_all_blocks():
+    """Over several blocks, the two largest squared displacements from the reference, of two different
+    spheres, wherever they are (both in one block, or in two): what the rebuild test adds up."""
+    n = 3 * integrate.SPHERE_BLOCK + 5
+    rng = np.random.default_rng(4)
+    for where in ((7, 9), (5, 2 * integrate.SPHERE_BLOCK + 3), (n - 1, 0)):
+        pos = rng.uniform(-1e-6, 1e-6, (n, 3))
+        pos[where[0]] = [3e-3, 0.0, 0.0]
+        pos[where[1]] = [0.0, -2e-3, 0.0]
+        zero = np.zeros((n, 3))
+        m1, m2 = integrate.leapfrog(n, zero, zero.copy(), pos, zero.copy(), zero.copy(), np.ones(n), np.ones(n),
+                                    np.zeros((n, 6), np.uint8), np.zeros((0, 3)), False, 1e-6, 0.0, zero.copy())
+        assert m1 == pytest.approx(9e-6) and m2 == pytest.approx(4e-6), where
