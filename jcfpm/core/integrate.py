@@ -305,16 +305,20 @@ def leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt
         m1 = 0.0
         m2 = 0.0
         for i in range(i1 - i0):
-            d2 = db[i]
-            if d2 > m2:
-                if d2 > m1:
-                    m2 = m1
-                    m1 = d2
-                else:
-                    m2 = d2
+            m1, m2 = keep_top_two(m1, m2, db[i])
         block_max[blk] = m1
         block_second[blk] = m2
     return top_two(block_max, block_second)
+
+
+@njit(inline="always", **JIT_FLAGS)
+def keep_top_two(m1, m2, d):
+    """The two largest ``(m1 >= m2)`` of ``m1``, ``m2`` and the value ``d``."""
+    if d > m1:
+        return d, m1
+    if d > m2:
+        return m1, d
+    return m1, m2
 
 
 @njit(**JIT_FLAGS)
@@ -324,11 +328,6 @@ def top_two(first, second):
     m1 = 0.0
     m2 = 0.0
     for b in range(first.shape[0]):
-        for d2 in (first[b], second[b]):
-            if d2 > m2:
-                if d2 > m1:
-                    m2 = m1
-                    m1 = d2
-                else:
-                    m2 = d2
+        m1, m2 = keep_top_two(m1, m2, first[b])
+        m1, m2 = keep_top_two(m1, m2, second[b])
     return m1, m2

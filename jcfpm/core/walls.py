@@ -24,9 +24,9 @@ R_i, Yade Ip2: ``kn = 2 E R R / (R + R) = E R``):
 Candidates: the spheres whose centre is within ``R_i + s_wi + margin`` of the wall (the Verlet
 margin of the scene) when the neighbour list is built (:func:`rebuild`, called by
 ``Scene.rebuild_candidates``), kept in ascending sphere order per wall, each with its own
-shear force.  The step loop asks for a rebuild once a wall's shift from where it stood then plus
-the largest displacement of a sphere exceed the margin (it counts a wall's shift as two
-displacements, the spheres' two largest otherwise), so no sphere outside the list can reach a
+shear force.  The step loop asks for a rebuild once the two largest displacements since then add up
+to the margin, a wall's shift counting as two (a wall alone: at half the margin, as a sphere-wall
+pair closes at most the wall's shift plus the sphere's), so no sphere outside the list can reach a
 wall before the next rebuild.
 
 Determinism: the kernel is serial, in wall order then candidate order, and adds each wall

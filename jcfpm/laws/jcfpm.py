@@ -51,7 +51,7 @@ from numba import njit, prange
 from .._jit import JIT_FLAGS, PAR_FLAGS
 from ..core import walls as _walls
 from ..core.kinematics import incident_velocity, rotate_into_plane, shear_increment, twist
-from ..core.integrate import add_tail_forces, gather_forces, leapfrog
+from ..core.integrate import add_tail_forces, gather_forces, keep_top_two, leapfrog
 from ..core.walls import wall_forces, wall_shift2
 from ..paramtable import Param
 
@@ -213,7 +213,6 @@ def all_chunks(n_slots):
     """``chunk_broke`` flags (uint8) for ``n_slots`` interaction slots, every chunk flagged: a
     :func:`record_cracks` that looks at every bond slot."""
     return np.ones((n_slots + CHUNK - 1) // CHUNK, dtype=np.uint8)
-
 
 
 @njit(**JIT_FLAGS)
@@ -790,10 +789,8 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
         m1, m2 = leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref)
         if has_walls:  # a wall's shift as two displacements: a sphere-wall pair closes d_sphere + d_wall
             w2 = wall_shift2(step0 + s + 1, dt, walls)
-            if w2 > m2:
-                m2 = w2
-                if w2 > m1:
-                    m1 = w2
+            m1, m2 = keep_top_two(m1, m2, w2)
+            m1, m2 = keep_top_two(m1, m2, w2)
         if np.sqrt(m1) + np.sqrt(m2) > rebuild_disp:
             return s + 1, REBUILD, n_act
     return n_steps, DONE, n_act
