@@ -61,7 +61,11 @@ def cell_pairs(pos, radius, factor, margin, reach, lo, dims):
     Spheres binned in cells of side ``reach`` >= every ``lim`` (``dims`` cells from ``lo``; the last
     cell of each axis takes the rest), each sphere's partners j > i looked for in its own and the 26
     cells around: one pass counts them, a second writes them and sorts each sphere's few partners, so
-    the order needs no global sort and does not depend on the thread count."""
+    the order needs no global sort and does not depend on the thread count.  The cells' members are
+    stored cell after cell with their positions and radii (``mpos``, 32 B a sphere while it runs), so
+    the three cells of a row along x are one contiguous run to scan, and ``j > i`` is tested with the
+    distance, not before it (a branch taken at random for half the members: 1.7x faster on 58 k spheres,
+    docs/performance.md)."""
     n = pos.shape[0]
     nx, ny, nz = dims[0], dims[1], dims[2]
     cell = np.empty(n, dtype=np.int32)  # int32 throughout: a rebuild of 1 M spheres adds ~30 B a sphere
@@ -77,8 +81,14 @@ def cell_pairs(pos, radius, factor, margin, reach, lo, dims):
         start[c + 1] += start[c]
     fill = start[:-1].copy()
     members = np.empty(n, dtype=np.int32)
+    mpos = np.empty((n, 4))  # x, y, z, R of each member, in member order
     for i in range(n):  # in increasing i within each cell
-        members[fill[cell[i]]] = i
+        e = fill[cell[i]]
+        members[e] = i
+        mpos[e, 0] = pos[i, 0]
+        mpos[e, 1] = pos[i, 1]
+        mpos[e, 2] = pos[i, 2]
+        mpos[e, 3] = radius[i]
         fill[cell[i]] += 1
     count = np.zeros(n + 1, dtype=np.int64)
     for sweep in range(2):
@@ -93,33 +103,36 @@ def cell_pairs(pos, radius, factor, margin, reach, lo, dims):
             cx = c0 % nx
             cy = (c0 // nx) % ny
             cz = c0 // (nx * ny)
+            xi = pos[i, 0]
+            yi = pos[i, 1]
+            zi = pos[i, 2]
+            ri = radius[i]
+            x0 = max(cx - 1, 0)
+            x1 = min(cx + 1, nx - 1)
             found = 0
             at = count[i] if sweep == 1 else 0
             for z in range(max(cz - 1, 0), min(cz + 2, nz)):
                 for y in range(max(cy - 1, 0), min(cy + 2, ny)):
-                    for x in range(max(cx - 1, 0), min(cx + 2, nx)):
-                        c = (z * ny + y) * nx + x
-                        for e in range(np.uint64(start[c]), np.uint64(start[c + 1])):
-                            j = members[e]
-                            if j <= i:
-                                continue
-                            u = np.uint64(j)  # unsigned: no wrap-around on the loads
-                            dx = pos[u, 0] - pos[i, 0]
-                            dy = pos[u, 1] - pos[i, 1]
-                            dz = pos[u, 2] - pos[i, 2]
-                            d2 = dx * dx + dy * dy + dz * dz
-                            lim = factor * (radius[i] + radius[u]) + margin
-                            if d2 <= lim * lim:
-                                if sweep == 1:
-                                    # insertion into this sphere's sorted run of partners
-                                    p = at + found
-                                    while p > at and out[p - 1, 1] > j:
-                                        out[p, 0] = i
-                                        out[p, 1] = out[p - 1, 1]
-                                        p -= 1
+                    row = (z * ny + y) * nx
+                    # cells x0..x1 of this row: one run of members (unsigned: no wrap-around on the loads)
+                    for e in range(np.uint64(start[row + x0]), np.uint64(start[row + x1 + 1])):
+                        j = members[e]
+                        dx = mpos[e, 0] - xi
+                        dy = mpos[e, 1] - yi
+                        dz = mpos[e, 2] - zi
+                        d2 = dx * dx + dy * dy + dz * dz
+                        lim = factor * (ri + mpos[e, 3]) + margin
+                        if (d2 <= lim * lim) & (j > i):
+                            if sweep == 1:
+                                # insertion into this sphere's sorted run of partners
+                                p = at + found
+                                while p > at and out[p - 1, 1] > j:
                                     out[p, 0] = i
-                                    out[p, 1] = j
-                                found += 1
+                                    out[p, 1] = out[p - 1, 1]
+                                    p -= 1
+                                out[p, 0] = i
+                                out[p, 1] = j
+                            found += 1
             if sweep == 0:
                 count[i + 1] = found
     return out
