@@ -131,6 +131,37 @@ def link_candidates(cand_a, cand_b, ptr, ent, ia, ib, state):
     return link
 
 
+#: candidates per block of :func:`candidate_order`
+CANDIDATE_BLOCK = 1024
+
+
+@njit(**JIT_FLAGS)
+def candidate_order(cand_link, state):
+    """The order (int32 candidate indices) in which ``laws.*.mark_new_contacts`` visits the candidates:
+    block by block of :data:`CANDIDATE_BLOCK` candidates, in each block those with a live
+    interaction first, then the others, each part in candidate order.  Its test (has the pair a
+    live interaction, else do the spheres touch) then takes the same branch for long runs instead
+    of one at random for every third candidate or so (a cracked specimen's candidates without an
+    interaction), and every thread's share of the blocks holds both kinds alike.  Which candidates
+    it flags does not change."""
+    n = cand_link.shape[0]
+    order = np.empty(n, dtype=np.int32)
+    for c0 in range(0, n, CANDIDATE_BLOCK):
+        c1 = min(n, c0 + CANDIDATE_BLOCK)
+        m = c0
+        for c in range(c0, c1):
+            k = cand_link[c]
+            if k >= 0 and state[k] != 0:  # 0: erased (every law)
+                order[m] = c
+                m += 1
+        for c in range(c0, c1):
+            k = cand_link[c]
+            if not (k >= 0 and state[k] != 0):
+                order[m] = c
+                m += 1
+    return order
+
+
 @njit(**PAR_FLAGS)
 def gather_forces(n, ptr, ent, fn, shear, normal, pen, radius, f_out, t_out):
     """Sum interaction forces and torques onto spheres (fixed order, see module doc).  The force of

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..laws import get_law
 from . import walls
-from .integrate import bond_counts, build_csr, compact_rows, link_candidates, live_slots
+from .integrate import bond_counts, build_csr, candidate_order, compact_rows, link_candidates, live_slots
 from .neighbours import pairs_within, spatial_order
 
 DEAD = 0  # the interaction state every law uses for an erased slot
@@ -228,6 +228,7 @@ class Scene:
         self.compact()
         self.rebuild_csr()
         self.cand_link = link_candidates(self.cand_a, self.cand_b, self.ptr, self.ent, self.ia, self.ib, self.state)
+        self.cand_order = candidate_order(self.cand_link, self.state)
 
     def rebuild_csr(self):
         self.ptr, self.ent = build_csr(self.n, self.n_act, self.ia, self.ib, self.state)
@@ -243,6 +244,7 @@ class Scene:
         self.cand_b = np.ascontiguousarray(cand[:, 1], dtype=np.int32)
         del cand
         self.cand_link = link_candidates(self.cand_a, self.cand_b, self.ptr, self.ent, self.ia, self.ib, self.state)
+        self.cand_order = candidate_order(self.cand_link, self.state)
         self.flag = np.zeros(len(self.cand_a), dtype=np.uint8)
         if getattr(self, "pos_ref", None) is not None and self.pos_ref.shape == self.pos.shape:
             np.copyto(self.pos_ref, self.pos)  # in place: no second copy of the positions at a rebuild
@@ -251,10 +253,10 @@ class Scene:
         walls.rebuild(self, margin)
 
     #: arrays only the stepping needs, rebuilt by :meth:`rebuild_candidates`
-    NEIGHBOUR_ARRAYS = ("cand_a", "cand_b", "cand_link", "flag", "ptr", "ent", "pos_ref")
+    NEIGHBOUR_ARRAYS = ("cand_a", "cand_b", "cand_link", "cand_order", "flag", "ptr", "ent", "pos_ref")
 
     def release_neighbour_list(self):
-        """Free the neighbour list, the CSR and the rebuild reference (about 150 bytes a sphere) once
+        """Free the neighbour list, the CSR and the rebuild reference (about 160 bytes a sphere) once
         the run is over, so that writing its output does not add to the peak memory; a later
         :meth:`advance` rebuilds them first."""
         for name in self.NEIGHBOUR_ARRAYS:
@@ -358,6 +360,8 @@ class Scene:
         if "crack_a" not in arrays:  # before the log kept the spheres: the bonds were in their slots
             self.crack_a = self.ia[self.crack_bond].astype(np.int32)
             self.crack_b = self.ib[self.crack_bond].astype(np.int32)
+        if "cand_a" in arrays and "cand_order" not in arrays:  # written before the candidates' visiting order
+            self.cand_order = candidate_order(self.cand_link, self.state)
         if "wall_normal" not in arrays:  # a checkpoint written before the walls
             walls.no_walls(self)
         return self

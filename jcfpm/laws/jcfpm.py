@@ -658,14 +658,17 @@ def interaction_forces(n_act, ia, ib, state, init_d, dmax, shear, normal, pos, v
 
 
 @njit(**PAR_FLAGS)
-def mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag):
+def mark_new_contacts(cand_order, cand_a, cand_b, cand_link, state, pos, radius, flag):
     """Flag candidate pairs that touch (|xb-xa| < Ra+Rb) and have no live interaction.
 
     Returns the number flagged.  ``cand_link[c]`` is the interaction index of
-    candidate ``c`` or -1.
+    candidate ``c`` or -1.  The candidates are visited in ``cand_order``
+    (:func:`jcfpm.core.integrate.candidate_order`: those linked to a live interaction at the last
+    neighbour-list build first), each flag written at its candidate's own index.
     """
     n_new = 0
-    for c in prange(cand_a.shape[0]):
+    for j in prange(cand_order.shape[0]):
+        c = cand_order[j]
         flag[c] = 0
         k = cand_link[c]
         if k >= 0 and state[k] != DEAD:
@@ -683,44 +686,47 @@ def mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag):
 
 
 @njit(**JIT_FLAGS)
-def append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
+def append_new_contacts(flag, need, cand_a, cand_b, cand_link, n_act, ia, ib, state,
                         init_d, dmax, shear, normal, pos, radius):
-    """Append the flagged candidates as frictional contacts (in candidate order).
+    """Append the ``need`` flagged candidates as frictional contacts (in candidate order).
 
     A new contact is stress-free at detection (``init_d`` = its penetration) and uses
     the residual friction angle, as Yade does.  Returns the new interaction count,
-    or -1 if the capacity is exhausted (nothing appended then).
+    or -1 if the capacity is exhausted (nothing appended then).  The flags are read eight at a
+    time (one 64-bit word, passed over when 0): a step flags some tens of the candidates.
     """
     cap = ia.shape[0]
-    need = 0
-    for c in range(flag.shape[0]):
-        need += flag[c]
     if n_act + need > cap:
         return -1
-    for c in range(flag.shape[0]):
-        if flag[c] == 0:
+    n_words = flag.shape[0] // 8
+    words = flag[:8 * n_words].view(np.uint64)
+    for w in range(n_words + 1):
+        if w < n_words and words[w] == 0:
             continue
-        a = cand_a[c]
-        b = cand_b[c]
-        k = n_act
-        n_act += 1
-        cand_link[c] = k
-        dx = pos[b, 0] - pos[a, 0]
-        dy = pos[b, 1] - pos[a, 1]
-        dz = pos[b, 2] - pos[a, 2]
-        dist = np.sqrt(dx * dx + dy * dy + dz * dz)
-        ia[k] = a
-        ib[k] = b
-        state[k] = FRICTIONAL
-        init_d[k] = radius[a] + radius[b] - dist
-        if dmax.shape[0] > 0:  # empty without softening (unused_arrays)
-            dmax[k] = 0.0
-        shear[k, 0] = 0.0
-        shear[k, 1] = 0.0
-        shear[k, 2] = 0.0
-        normal[k, 0] = dx / dist
-        normal[k, 1] = dy / dist
-        normal[k, 2] = dz / dist
+        for c in range(8 * w, min(8 * w + 8, flag.shape[0])):
+            if flag[c] == 0:
+                continue
+            a = cand_a[c]
+            b = cand_b[c]
+            k = n_act
+            n_act += 1
+            cand_link[c] = k
+            dx = pos[b, 0] - pos[a, 0]
+            dy = pos[b, 1] - pos[a, 1]
+            dz = pos[b, 2] - pos[a, 2]
+            dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+            ia[k] = a
+            ib[k] = b
+            state[k] = FRICTIONAL
+            init_d[k] = radius[a] + radius[b] - dist
+            if dmax.shape[0] > 0:  # empty without softening (unused_arrays)
+                dmax[k] = 0.0
+            shear[k, 0] = 0.0
+            shear[k, 1] = 0.0
+            shear[k, 2] = 0.0
+            normal[k, 0] = dx / dist
+            normal[k, 1] = dy / dist
+            normal[k, 2] = dz / dist
     return n_act
 
 
@@ -740,7 +746,7 @@ GROW_CRACKS = 3
 @njit(**JIT_FLAGS)
 def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
               ia, ib, state, init_d, dmax, shear, normal, fn, pen,
-              bond_of, broken_mode, broken_step, cracks, ptr, ent, cand_a, cand_b, cand_link, flag,
+              bond_of, broken_mode, broken_step, cracks, ptr, ent, cand_order, cand_a, cand_b, cand_link, flag,
               pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref,
               dt, damping, mat, rebuild_disp, walls):
     """Advance ``n_steps`` steps from step number ``step0`` without returning to Python.
@@ -764,9 +770,9 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
     chunk_broke = np.zeros((ia.shape[0] + CHUNK - 1) // CHUNK, dtype=np.uint8)  # the law's for the records
     for s in range(n_steps):
         if not (resume and s == 0):
-            n_new = mark_new_contacts(cand_a, cand_b, cand_link, state, pos, radius, flag)
+            n_new = mark_new_contacts(cand_order, cand_a, cand_b, cand_link, state, pos, radius, flag)
             if n_new > 0:
-                r = append_new_contacts(flag, cand_a, cand_b, cand_link, n_act, ia, ib, state,
+                r = append_new_contacts(flag, n_new, cand_a, cand_b, cand_link, n_act, ia, ib, state,
                                         init_d, dmax, shear, normal, pos, radius)
                 if r < 0:
                     return s, GROW, n_act
@@ -858,7 +864,7 @@ def advance(sc, n_steps, damping, resume=False):
     return run_steps(n_steps, sc.step, resume, sc.n_act, sc.n_bond_slots, sc.n_csr,
                      sc.ia, sc.ib, sc.state, sc.init_d, sc.dmax, sc.shear, sc.normal,
                      sc.fn, sc.pen, sc.bond_of, sc.broken_mode, sc.broken_step, _cracks(sc), sc.ptr, sc.ent,
-                     sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
+                     sc.cand_order, sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
                      sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia,
                      sc.fixed, sc.f_ext, sc.has_ext, sc.f, sc.t, sc.pos_ref,
                      sc.dt, damping, sc.mat, REBUILD_SHARE * sc.margin, _walls.kernel_args(sc))

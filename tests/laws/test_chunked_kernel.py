@@ -203,3 +203,45 @@ def test_the_records_come_from_the_flagged_chunks_only():
     assert rows["flagged"][0] == n
     for a, b in zip(rows["flagged"], rows["all"]):
         assert np.array_equal(a, b)
+
+
+def test_new_contacts_do_not_depend_on_the_candidates_visiting_order():
+    """mark_new_contacts visits the candidates in ``cand_order`` (live links first) and flags the same
+    candidates as a visit in candidate order; append_new_contacts, reading the flags eight at a time,
+    appends exactly the flagged ones, in candidate order (flags in the last, partial word too)."""
+    sc = _stirred_scene(1.0)
+    sc.prepare(0.1 * float(sc.radius.min()))
+    rng = np.random.default_rng(5)
+    sc.pos += rng.uniform(-0.05, 0.05, sc.pos.shape) * float(sc.radius.min())  # some gaps close
+    n_c = len(sc.cand_a)
+    live = (sc.cand_link >= 0) & (sc.state[np.maximum(sc.cand_link, 0)] != contact.DEAD)
+    order = sc.cand_order
+    assert np.array_equal(np.sort(order), np.arange(n_c))  # a permutation
+    from jcfpm.core.integrate import CANDIDATE_BLOCK as B
+    assert n_c > 2 * B
+    for c0 in range(0, n_c, B):  # block by block: the live-linked ones first, each part increasing
+        o = order[c0:c0 + B]
+        assert np.array_equal(np.sort(o), np.arange(c0, min(n_c, c0 + B)))
+        n_live = int(live[o].sum())
+        assert live[o[:n_live]].all() and not live[o[n_live:]].any()
+        assert np.all(np.diff(o[:n_live]) > 0) and np.all(np.diff(o[n_live:]) > 0)
+    flags = {}
+    for name, o in (("cand_order", order), ("in order", np.arange(n_c, dtype=np.int32))):
+        f = np.full(n_c, 7, dtype=np.uint8)
+        n = contact.mark_new_contacts(o, sc.cand_a, sc.cand_b, sc.cand_link, sc.state, sc.pos, sc.radius, f)
+        assert n == np.count_nonzero(f)
+        flags[name] = f
+    assert np.array_equal(flags["cand_order"], flags["in order"])
+    m = 8 * (n_c // 8) - 3  # flags of the first m candidates: the last word partial
+    f = flags["cand_order"][:m].copy()
+    f[m - 1] = 1  # one in the partial word (live or not: appending does not look)
+    expect = np.flatnonzero(f)
+    assert 1 < len(expect) < m // 4
+    n0 = sc.n_act
+    sc.grow(n0 + len(expect))
+    n1 = contact.append_new_contacts(f, len(expect), sc.cand_a, sc.cand_b, sc.cand_link, n0, sc.ia, sc.ib, sc.state,
+                                     sc.init_d, sc.dmax, sc.shear, sc.normal, sc.pos, sc.radius)
+    assert n1 == n0 + len(expect)
+    assert np.array_equal(sc.ia[n0:n1], sc.cand_a[expect]) and np.array_equal(sc.ib[n0:n1], sc.cand_b[expect])
+    assert np.array_equal(sc.cand_link[expect], np.arange(n0, n1))
+    assert np.all(sc.state[n0:n1] == contact.FRICTIONAL)
