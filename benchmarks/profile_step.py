@@ -166,7 +166,9 @@ def main(argv=None):
     broke = contact.all_chunks(m)
     t_force, _ = median_time(forces, R, restore)
     # same kernel on a working set that fits in L2 (first k interactions and their spheres)
-    k_small = 8000  # about 1.5 MB of interaction data: fits the 2 MiB L2
+    # about 1.5 MB of interaction data: fits the 2 MiB L2 (no more than there are: beyond n_act the kernel
+    # would write past the arrays, and past the chunk flags, which nothing bounds-checks)
+    k_small = min(8000, m)
     reps_small = 50
 
     def forces_small(k=k_small):
