@@ -22,7 +22,7 @@ params:
   max_strain: 0.01
   max_steps: 2000000
   record_every: 100
-  verlet_margin: 0.1
+  verlet_margin: 0.3
   yade_compat: false
   threads: 0
 seeds: 3
@@ -219,6 +219,7 @@ stability:
     - 0.05
     - 0.1
     - 0.2
+    - 0.3
     - 0.5
   size_study: size
   seed_study: calibration

@@ -11,7 +11,9 @@ the two runs are checked to end bit for bit alike (steps, positions, the stress 
 
 ``--threads`` is the thread count of the working tree's run, ``--base-threads`` that of the base
 run (default: the same); ``--base HEAD --threads 2 --base-threads 1`` measures the thread scaling
-of the committed code on a whole run.
+of the committed code on a whole run, and ``--base HEAD --base-param verlet_margin=0.1 --param
+verlet_margin=0.3`` the cost of a numerical parameter that leaves the run bit for bit the same (the check
+at the end then tests that too).
 
     python benchmarks/twin_ab.py --base f918050 --packing results/packings/.../seed~1.h5 \\
         [--threads 1] [--segment 5] [--repeats 1] [--out benchmarks/results/twin_ab.json]
@@ -66,12 +68,12 @@ def advance(test, n_samples):
         test._sample()
 
 
-def twin(packing, params, threads, base_threads, segment):
+def twin(packing, params, base_params, threads, base_threads, segment):
     import numpy as np
 
     runs = {}
-    for pkg, th in (("jcfpm_base", base_threads), ("jcfpm", threads)):
-        test, set_threads = make_test(pkg, packing, dict(params, threads=th))
+    for pkg, th, prm in (("jcfpm_base", base_threads, base_params), ("jcfpm", threads, params)):
+        test, set_threads = make_test(pkg, packing, dict(prm, threads=th))
         runs[pkg] = dict(test=test, set_threads=set_threads, threads=th, segs=[])
     while any(r["test"].status is None for r in runs.values()):
         for r in runs.values():
@@ -106,18 +108,22 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=1, help="twin runs, each in this process")
     ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                     help="simulation parameter (as `jcfpm simulate --param`), repeatable")
+    ap.add_argument("--base-param", action="append", default=[], metavar="KEY=VALUE",
+                    help="a parameter of the base run only, on top of --param, repeatable")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "twin_ab.json")
     a = ap.parse_args(argv)
     if a.threads < 1 or (a.base_threads is not None and a.base_threads < 1):
         ap.error("--threads / --base-threads: 1 or more")
     if a.segment < 1 or a.repeats < 1:
         ap.error("--segment / --repeats: 1 or more")
-    params = {}
-    for kv in a.param:
-        if "=" not in kv:
-            ap.error(f"--param {kv}: expected KEY=VALUE")
-        k, v = kv.split("=", 1)
-        params[k] = json.loads(v) if v not in ("", "null") else None
+    params, base_params = {}, {}
+    for opt, kvs, into in (("--param", a.param, params), ("--base-param", a.base_param, base_params)):
+        for kv in kvs:
+            if "=" not in kv:
+                ap.error(f"{opt} {kv}: expected KEY=VALUE")
+            k, v = kv.split("=", 1)
+            into[k] = json.loads(v) if v not in ("", "null") else None
+    base_params = dict(params, **base_params)
     base_threads = a.threads if a.base_threads is None else a.base_threads
     tmp = tempfile.TemporaryDirectory(prefix="jcfpm_twin_")
     commit = export_base(a.base, tmp.name)
@@ -128,7 +134,7 @@ def main(argv=None):
     numba.set_num_threads(max(a.threads, base_threads))
     reps = []
     for r in range(a.repeats):
-        res = twin(a.packing, params, a.threads, base_threads, a.segment)
+        res = twin(a.packing, params, base_params, a.threads, base_threads, a.segment)
         reps.append(res)
         print(f"repeat {r + 1}: {res['steps']} steps of {res['n_spheres']} spheres ({res['status']}), "
               f"base {res['base_s']:.2f} s on {base_threads} thread(s), new {res['new_s']:.2f} s on "
@@ -136,7 +142,7 @@ def main(argv=None):
               + ", ".join(f"{t['ratio']:.3f}" for t in res["thirds"])
               + f"; bit for bit the same run: {res['identical']}", flush=True)
     out = dict(command=" ".join(["python benchmarks/twin_ab.py"] + (argv if argv is not None else sys.argv[1:])),
-               base_commit=commit, packing=str(a.packing), params=params, threads=a.threads,
+               base_commit=commit, packing=str(a.packing), params=params, base_params=base_params, threads=a.threads,
                base_threads=base_threads, segment_samples=a.segment, machine=machine(), repeats=reps,
                median_ratio=statistics.median(r["ratio"] for r in reps),
                note="ratio = time of the working tree's run / time of the base run, both in one process, "
