@@ -22,7 +22,7 @@ params:
   max_strain: 0.01
   max_steps: 2000000
   record_every: 100
-  verlet_margin: 0.3
+  verlet_margin: 0.2
   yade_compat: false
   threads: 0
 seeds: 3

@@ -21,7 +21,7 @@ params:                    # simulation parameters of every run (names as in `jc
   max_strain: 0.01         # stop at this strain [-]
   max_steps: 2000000       # stop after this many steps
   record_every: 100        # history sampling interval [steps]
-  verlet_margin: 0.3       # neighbour-list margin [smallest radius]; results do not depend on it (bit for bit); 0.3: 0.94x the time of 0.1 on 58 k spheres, 2 threads (docs/performance.md)
+  verlet_margin: 0.2       # neighbour-list margin [smallest radius]; results do not depend on it (bit for bit); 0.2: 0.94-1.00x the time of 0.1 on 58 k spheres, 2 threads; 0.3 would break 1 kB a sphere (docs/performance.md)
   yade_compat: false       # true: Yade's stress area and gauge length
   threads: 0               # ignored here: every job uses the rule's threads (snakemake --cores / profile)
 seeds: 3                   # default seeds (independent packings) per variant

@@ -32,7 +32,7 @@ def test_full_config_expands_with_the_default_run_shared_and_the_thesis_runs_unc
     by = {(r["study"], r["variant"]): r for r in stab if r["seed"] == 1}
     cal = "results/runs/calibration/base/seed~1.h5"
     for key in (("stability_dt_safety", "dt_safety~0.8"), ("stability_strain_rate", "strain_rate~0.5"),
-                ("stability_damping", "damping~0.4"), ("stability_verlet_margin", "verlet_margin~0.3")):
+                ("stability_damping", "damping~0.4"), ("stability_verlet_margin", "verlet_margin~0.2")):
         assert not by[key]["owner"] and by[key]["path"] == cal, key
     r = by[("stability_dt_safety", "dt_safety~0.1")]
     assert r["owner"] and r["path"] == "results/runs/stability_dt_safety/dt_safety~0.1/seed~1.h5"
@@ -62,7 +62,7 @@ def test_full_config_expands_with_the_default_run_shared_and_the_thesis_runs_unc
     assert sorted(r["value"] for r in index if r["kind"] == "seed") == [1, 2, 3]
     out = output_files(cfg)
     assert out["summary"] == "results/stability/summary.csv" and "results/figures/stability_map_fuzz.pdf" in out["figures"]
-    assert report_settings(cfg)["defaults"] == dict(dt_safety=0.8, strain_rate=0.5, damping=0.4, verlet_margin=0.3,
+    assert report_settings(cfg)["defaults"] == dict(dt_safety=0.8, strain_rate=0.5, damping=0.4, verlet_margin=0.2,
                                                     gamma=1.45, radius=1.25e-3, fuzz=0.0, method="random")
 
 

@@ -11,7 +11,7 @@ PARAMS = {
     "dt_safety": Param(0.8, float, "-", "time step = dt_safety * min R sqrt(rho/E)", 0.0, True, 2.0, False),
     "max_steps": Param(2_000_000, int, "-", "stop after this many steps", 1, False, 2_000_000_000, False),
     "record_every": Param(100, int, "steps", "history sampling interval", 1, False),
-    "verlet_margin": Param(0.3, float, "R_min", "neighbour-list margin, in units of the smallest radius",
+    "verlet_margin": Param(0.2, float, "R_min", "neighbour-list margin, in units of the smallest radius",
                            0.0, True, 10.0, False),
     "threads": Param(0, int, "-", "numba threads (0 = all cores, or 1 below 5000 spheres)", 0, False, 1024, False),
 }

@@ -108,7 +108,7 @@ def set_walls(sc, normals, origins, velocities, friction_deg, seat=None, margin=
     sc.wall_force = np.zeros((nw, 3))
     sc.wall_touching = np.zeros(nw, dtype=np.int64)
     if margin is None:
-        margin = float(p.get("verlet_margin", 0.3)) * float(sc.radius.min())
+        margin = float(p.get("verlet_margin", 0.2)) * float(sc.radius.min())
     rebuild(sc, margin)
 
 

@@ -85,7 +85,7 @@ properties:
     type: number
     exclusiveMinimum: 0.0
     maximum: 10.0
-    default: 0.3
+    default: 0.2
     description: neighbour-list margin, in units of the smallest radius [R_min]
   threads:
     type: integer
