@@ -192,8 +192,8 @@ def main(argv=None):
                                              sc.fixed, sc.f_ext, sc.has_ext, sc.dt, p["damping"], sc.pos_ref,
                                              ), R, restore_sph)
     restore_sph()
-    t_mark, _ = median_time(lambda: contact.mark_new_contacts(sc.cand_order, sc.cand_a, sc.cand_b, sc.cand_link, sc.state,
-                                                              sc.pos, sc.radius, sc.flag), R)
+    t_mark, _ = median_time(lambda: contact.mark_new_contacts(sc.cand_order, sc.cand_a, sc.cand_b, sc.cand_link,
+                                                              sc.state, sc.pos, sc.radius, sc.flag), R)
     t_rebuild, _ = median_time(lambda: sc.rebuild_candidates(sc.margin), 5)
 
     def output():  # what run_uniaxial does at every record (every record_every steps)

@@ -142,8 +142,8 @@ def main(argv=None):
               + ", ".join(f"{t['ratio']:.3f}" for t in res["thirds"])
               + f"; bit for bit the same run: {res['identical']}", flush=True)
     out = dict(command=" ".join(["python benchmarks/twin_ab.py"] + (argv if argv is not None else sys.argv[1:])),
-               base_commit=commit, packing=str(a.packing), params=params, base_params=base_params, threads=a.threads,
-               base_threads=base_threads, segment_samples=a.segment, machine=machine(), repeats=reps,
+               base_commit=commit, packing=str(a.packing), params=params, base_params=base_params,
+               threads=a.threads, base_threads=base_threads, segment_samples=a.segment, machine=machine(), repeats=reps,
                median_ratio=statistics.median(r["ratio"] for r in reps),
                note="ratio = time of the working tree's run / time of the base run, both in one process, "
                     "advanced alternately; thirds: the same over each third of the run's segments")

@@ -136,7 +136,7 @@ stability:                 # `snakemake -j2 stability` (also in `all`): speed ag
     dt_safety: [0.1, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2]          # time step / P-wave time step [-]; reference: the smallest
     strain_rate: [0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0]  # axial strain rate [1/s]; reference: the slowest
     damping: [0.0, 0.1, 0.2, 0.4, 0.6, 0.8]                 # Cundall damping [-]; reference: the slowest-rate run
-    verlet_margin: [0.02, 0.05, 0.1, 0.2, 0.3, 0.5]              # neighbour-list margin [R_min]; reference: the slowest-rate run
+    verlet_margin: [0.02, 0.05, 0.1, 0.2, 0.3, 0.5]         # neighbour-list margin [R_min]; reference: the slowest-rate run
   size_study: size         # the radius sweep: that study's runs of `seed` (errors against its finest radius)
   seed_study: calibration  # its seeds give the seed-to-seed band of the figures
   tolerances_pct: [1.0, 2.0]  # UCS error limits [%]: the report names the cheapest setting under each

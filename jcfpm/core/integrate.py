@@ -146,19 +146,19 @@ def candidate_order(cand_link, state):
     it flags does not change."""
     n = cand_link.shape[0]
     order = np.empty(n, dtype=np.int32)
+    rest = np.empty(CANDIDATE_BLOCK, dtype=np.int32)  # a block's candidates without a live interaction
     for c0 in range(0, n, CANDIDATE_BLOCK):
-        c1 = min(n, c0 + CANDIDATE_BLOCK)
         m = c0
-        for c in range(c0, c1):
+        r = 0
+        for c in range(c0, min(n, c0 + CANDIDATE_BLOCK)):
             k = cand_link[c]
             if k >= 0 and state[k] != 0:  # 0: erased (every law)
                 order[m] = c
                 m += 1
-        for c in range(c0, c1):
-            k = cand_link[c]
-            if not (k >= 0 and state[k] != 0):
-                order[m] = c
-                m += 1
+            else:
+                rest[r] = c
+                r += 1
+        order[m:m + r] = rest[:r]
     return order
 
 

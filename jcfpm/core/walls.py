@@ -51,6 +51,7 @@ from numba import njit
 
 from .._jit import JIT_FLAGS
 from .kinematics import incident_velocity, shear_increment, twist
+from .numerics import PARAMS as NUMERICS
 
 WALL_ARRAYS = ("wall_normal", "wall_origin", "wall_velocity", "wall_tan", "wall_ref", "wall_ptr", "wall_cand",
                "wall_shear", "wall_kn", "wall_ks", "wall_seat", "wall_force", "wall_touching")
@@ -108,7 +109,7 @@ def set_walls(sc, normals, origins, velocities, friction_deg, seat=None, margin=
     sc.wall_force = np.zeros((nw, 3))
     sc.wall_touching = np.zeros(nw, dtype=np.int64)
     if margin is None:
-        margin = float(p.get("verlet_margin", 0.2)) * float(sc.radius.min())
+        margin = float(p.get("verlet_margin", NUMERICS["verlet_margin"].default)) * float(sc.radius.min())
     rebuild(sc, margin)
 
 
