@@ -1,6 +1,7 @@
 """Test set-up: tiny scenes run on one numba thread (parallel launches cost more than they save
 on a few spheres and stall when another process holds the second core)."""
 import atexit
+import functools
 import os
 import shutil
 import subprocess
@@ -23,30 +24,29 @@ def copy_workflow(dest):
     return Path(dest)
 
 
-def _local_snakemake_env():
-    """The environment of the tests' (local) Snakemake runs.  Snakemake loads every installed executor
-    plugin when it starts, and the SLURM plugin then asks ``scontrol show config`` for the cluster's
-    MinJobAge: on a machine with the SLURM client installed but no controller running (``.ci/slurm``
-    leaves its packages behind) that call waits about 9 s before it fails, at every start.  A stand-in
-    ``scontrol`` first on the PATH fails at once; these runs do not use SLURM."""
-    global _ENV
-    if _ENV is None:
-        _ENV = dict(os.environ)
-        if shutil.which("scontrol") is not None:
-            stub = Path(tempfile.mkdtemp(prefix="jcfpm-tests-bin-"))
-            atexit.register(shutil.rmtree, stub, ignore_errors=True)
-            (stub / "scontrol").write_text("#!/bin/sh\nexit 1\n")
-            (stub / "scontrol").chmod(0o755)
-            _ENV["PATH"] = f"{stub}{os.pathsep}{_ENV.get('PATH', '')}"
-    return _ENV
-
-
-_ENV = None
+@functools.cache
+def _scontrol_stub():
+    """A folder holding a stand-in ``scontrol`` that fails at once, or None where there is no ``scontrol``.
+    Snakemake loads every installed executor plugin when it starts, and the SLURM plugin then asks
+    ``scontrol show config`` for the cluster's MinJobAge: on a machine with the SLURM client installed
+    but no controller running (``.ci/slurm`` leaves its packages behind) that call waits about 9 s
+    before it fails, at every start.  The tests' Snakemake runs are local and do not use SLURM."""
+    if shutil.which("scontrol") is None:
+        return None
+    stub = Path(tempfile.mkdtemp(prefix="jcfpm-tests-bin-"))
+    atexit.register(shutil.rmtree, stub, ignore_errors=True)
+    (stub / "scontrol").write_text("#!/bin/sh\nexit 1\n")
+    (stub / "scontrol").chmod(0o755)
+    return stub
 
 
 def run_snakemake(cwd, *args, configfile="config/quick.yaml"):
+    env = dict(os.environ)
+    stub = _scontrol_stub()
+    if stub is not None:
+        env["PATH"] = f"{stub}{os.pathsep}{env.get('PATH', '')}"
     return subprocess.run([sys.executable, "-m", "snakemake", "--configfile", configfile, "-j2", *args],
-                          cwd=cwd, capture_output=True, text=True, timeout=900, env=_local_snakemake_env())
+                          cwd=cwd, capture_output=True, text=True, timeout=900, env=env)
 
 
 @pytest.fixture(autouse=True)
