@@ -3,7 +3,7 @@
 Clones this repository's committed state into a fresh folder (so the numba cache and ``results/`` are
 empty, as for a new user), runs ::
 
-    snakemake -j<cores> --configfile benchmarks/thesis_studies.yaml [targets]
+    snakemake [targets] -j<cores> --configfile benchmarks/thesis_studies.yaml
 
 there with the clone's own package on ``PYTHONPATH``, times it, and gathers every job's Snakemake
 ``benchmark:`` file (``benchmarks/<rule>/...tsv`` in the clone: seconds and peak memory of each job)
@@ -121,7 +121,8 @@ def main():
         (work / "shared").symlink_to(shared)
     env = dict(os.environ, PYTHONPATH=str(clone))
     env.pop("NUMBA_CACHE_DIR", None)
-    cmd = ["snakemake", f"-j{a.cores}", "--configfile", a.configfile, *a.targets]
+    # the targets before the options: --configfile takes every word after it as a file
+    cmd = ["snakemake", *a.targets, f"-j{a.cores}", "--configfile", a.configfile]
     load0 = os.getloadavg()[0]
     t0 = time.time()
     proc = subprocess.run(cmd, cwd=clone, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
