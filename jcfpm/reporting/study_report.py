@@ -15,7 +15,7 @@ from .figures import plot_study_curves, plot_trend, sequential_colours
 from ..io import FINISHED as OK
 from ..io import atomic_path
 from .results import load_curve, study_table
-from .tables import markdown, write_table
+from .tables import markdown, variant_values, write_table
 
 
 
@@ -159,20 +159,6 @@ def _label(variant, study):
     return ", ".join(parts)
 
 
-def _variant_values(variant):
-    """``{key: value}`` of a variant path ``key~value/key~value`` (numbers as floats)."""
-    out = {}
-    if variant == "base":
-        return out
-    for kv in variant.split("/"):
-        k, v = kv.split("~", 1)
-        try:
-            out[k] = float(v)
-        except ValueError:
-            out[k] = v
-    return out
-
-
 #: line style of each packing method (Fig. 5.20 draws both at every radius)
 METHOD_STYLES = {"random": "-", "relaxed": ":", "hexagonal": "--", "rsa": "-."}
 
@@ -181,7 +167,7 @@ def order_variants(variants):
     """The variants sorted by their values (an ordered parameter: radius, γ, c, fuzz); text keys keep
     their order."""
     def key(v):
-        vals = _variant_values(v)
+        vals = variant_values(v)
         return tuple((0, x) if isinstance(x, float) else (1, 0.0) for x in vals.values())
     return sorted(variants, key=key)
 
@@ -189,7 +175,7 @@ def order_variants(variants):
 def variant_styles(variants):
     """Colour and line style per variant: sequential colours along the numeric key (the one that
     varies most), a line style per packing method."""
-    vals = [_variant_values(v) for v in variants]
+    vals = [variant_values(v) for v in variants]
     numeric = [k for k in (vals[0] if vals else {}) if all(isinstance(x.get(k), float) for x in vals)]
     levels = sorted({x[numeric[0]] for x in vals}) if numeric else [None]
     colours = dict(zip(levels, sequential_colours(len(levels))))

@@ -71,6 +71,24 @@ def write_table(df, csv_path, title=None, floatfmt=".4g"):
     return markdown(df, title, floatfmt)
 
 
+def variant_values(variant):
+    """``{key: value}`` of a study variant path ``key~value/key~value`` (``base``: ``{}``), in the
+    path's order; a value that reads as a number is a float, any other stays text
+    (``"method~random/radius~0.001"`` gives ``{"method": "random", "radius": 0.001}``)."""
+    out = {}
+    if variant == "base":
+        return out
+    for kv in str(variant).split("/"):
+        k, sep, v = kv.partition("~")
+        if not sep:
+            raise ValueError(f"variant {variant!r}: {kv!r} is not key~value")
+        try:
+            out[k] = float(v)
+        except ValueError:
+            out[k] = v
+    return out
+
+
 def plus_minus(mean, std, digits):
     """``mean ± std`` with ``digits`` decimals for a report; ``—`` when the mean is not finite, the
     mean alone when the spread is not (one run)."""
