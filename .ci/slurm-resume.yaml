@@ -8,6 +8,8 @@ specimen:
 params:
   max_strain: 0.006        # [-]
 seeds: 1
+cluster:
+  group_short_min: 0       # no group jobs: the test cancels the simulate job itself
 packing_table:
   methods: [random]
   radii: [0.35e-3]

@@ -25,7 +25,11 @@ params:                    # simulation parameters of every run (names as in `jc
   yade_compat: false       # true: Yade's stress area and gauge length
   threads: 0               # ignored here: every job uses the rule's threads (snakemake --cores / profile)
 seeds: 3                   # default seeds (independent packings) per variant
-vtk_every: 0               # ParaView files every N steps of every run, in results/vtk/ (0: none)
+cluster:                   # what cluster jobs ask for (a local run ignores it; docs/slurm.md)
+  max_runtime_min: 1440    # no job asks for more run time [min] (your partition's limit, sinfo -o %l); a longer run continues from its checkpoint in the next submission (retries)
+  group_short_min: 10      # runs and packings that ask for at most this [min] form the group short_runs, bundled into sbatch jobs by profiles/slurm (group-components); 0: no group
+  numba_cache_dir: null    # where jobs keep the compiled kernels (NUMBA_CACHE_DIR); null: the package's __pycache__ locally, .snakemake/numba-cache in the working folder under a cluster executor
+vtk_every: 0               # ParaView frames every N steps of every run, in results/vtk/ (0: none; final states: XDMF beside each run, `snakemake vtk`)
 calibrate:                 # `snakemake -j2 calibrate` (not part of `all`): thesis sections 5.1 and 5.3, automated
   packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibrated model (the calibration study's packings)
   seeds: 3                 # packings averaged in every evaluation (the same ones every time)

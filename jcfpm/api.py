@@ -7,6 +7,7 @@ from pathlib import Path
 from . import io
 from .io import InputError, fingerprint
 from .params import param_units, validate_params
+from .reporting.vtk import export_final, write_xdmf
 from .scenes import get_scene
 from .specimen import check_packing, make_packing, specimen_attrs
 
@@ -41,8 +42,10 @@ def simulate(packing, params, out, progress=None, overwrite=True, resume=False, 
 
     Everything is checked before the run starts.  Every ``checkpoint_every_s`` seconds
     the full state goes to ``out.checkpoint``; with ``resume`` a run continues from
-    it (bit for bit) if it belongs to the same packing and parameters.  The checkpoint
-    is removed once the run file is written.  ``params_file``: the parameter file the values came
+    it (bit for bit) if it belongs to the same packing and parameters.  Once the run file is
+    written, the XDMF files through which ParaView opens it go beside it, ``OUT.xdmf`` (the spheres) and
+    ``OUT.cracks.xdmf`` (:func:`jcfpm.reporting.vtk.write_xdmf`; also after a resume); then the checkpoint is
+    removed, so a run killed between the two keeps it.  ``params_file``: the parameter file the values came
     from (:func:`jcfpm.params.load_params_file`), recorded as the run's attribute ``params_file``.
     Returns the run's attributes.
     """
@@ -98,6 +101,7 @@ def simulate(packing, params, out, progress=None, overwrite=True, resume=False, 
         if k in pattrs:
             extra["packing_" + k] = pattrs[k]
     io.write_run(out, res, extra, param_units=param_units(params))
+    write_xdmf(out, res)  # beside the run file, referencing its datasets (shapes from res: nothing read back)
     if ck.exists():
         ck.unlink()
     at = res["attrs"]
@@ -105,3 +109,32 @@ def simulate(packing, params, out, progress=None, overwrite=True, resume=False, 
                                     out, at["status"], at["steps"], at["wall_time_s"], at.get("setup_time_s", 0.0),
                                     at.get("jit_load_time_s", 0.0))
     return at
+
+
+def export_vtk(run_file, outdir=None, prefix=None):
+    """Write the final state of the run file ``run_file`` as ParaView files (``jcfpm export-vtk``): the
+    spheres, the cracks and the crack discs, one ``.vtu`` each, and a one-frame ``.pvd`` per kind
+    (:func:`jcfpm.reporting.vtk.export_final`, the fields of the ``--vtk-every`` series).
+
+    ``outdir``: the folder (created), unset: ``RUN_vtk`` beside ``RUN.h5`` (the folder of ``jcfpm simulate
+    --vtk-every``); ``prefix``: the file names' prefix, unset: ``RUN_final`` (so that the series of a run in
+    the same folder is kept).  A file that is not a jcfpm run file, a prefix with a folder in it and an
+    ``outdir`` that is a file are refused (:class:`InputError`, naming it) before anything is written.
+    Returns ``{kind: [vtu, pvd]}`` (``cracks`` and ``discs`` absent for a run file written before cracks
+    were recorded).
+    """
+    run_file = Path(run_file)
+    if not run_file.exists():
+        raise InputError(f"{run_file}: not found")
+    kind = io.file_kind(run_file)
+    if kind != "jcfpm-run":
+        what = {"yade-text": "not an HDF5 file", "jcfpm-packing": "a packing"}.get(kind, f"kind = {kind!r}")
+        raise InputError(f"{run_file}: not a jcfpm run file ({what}); export-vtk reads the run files of "
+                         "jcfpm simulate")
+    outdir = Path(outdir) if outdir is not None else run_file.with_name(run_file.stem + "_vtk")
+    if outdir.exists() and not outdir.is_dir():
+        raise InputError(f"-o {outdir}: a file, not a folder")
+    prefix = f"{run_file.stem}_final" if prefix is None else str(prefix)
+    if not prefix or Path(prefix).name != prefix or prefix in (".", ".."):
+        raise InputError(f"--prefix {prefix!r}: a file-name prefix, without a folder (the folder is -o)")
+    return export_final(io.read_run(run_file, final=True), outdir, prefix)

@@ -1,4 +1,4 @@
-"""Command line: jcfpm pack, simulate, inspect, calibrate (also ``python -m jcfpm``).
+"""Command line: jcfpm pack, simulate, inspect, export-vtk, calibrate (also ``python -m jcfpm``).
 
 Exit codes: 0 success, 2 bad input (nothing written), 3 the run failed or diverged
 (a run file with its status is written so that nothing computed is lost), or the calibration
@@ -36,6 +36,7 @@ def cmd_simulate(a):
     from .api import simulate
     from .params import load_params_file, parse_assignments, validate_params
     from .reporting.progress import ProgressPrinter, setup_logging
+    from .reporting.vtk import xdmf_paths
 
     on_sample = None
     if a.vtk_every < 0:
@@ -61,7 +62,7 @@ def cmd_simulate(a):
                   resume=a.resume, checkpoint_every_s=a.checkpoint_every, on_sample=on_sample,
                   params_file=a.params, specimen=specimen_options(a))
     if on_sample is not None:
-        print(f"ParaView: {on_sample.pvd('particles')} and {on_sample.pvd('cracks')} "
+        print(f"ParaView: {on_sample.pvd('particles')}, {on_sample.pvd('cracks')} and {on_sample.pvd('discs')} "
               f"({len(on_sample.frames['particles'])} frames)")
     scene = _scene_class(at)
     modulus = f"E {at['young_modulus'] / 1e9:.2f} GPa, " if scene.MODULUS_LABEL else ""
@@ -69,6 +70,8 @@ def cmd_simulate(a):
           f"at {scene.STRAIN_LABEL} {at['strain_at_peak']:.5f}, "
           f"{modulus}{at['steps']} steps in {at['wall_time_s']:.1f} s "
           f"({at['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s)")
+    spheres, cracks = xdmf_paths(a.out)
+    print(f"ParaView: open {spheres} (spheres) and {cracks} (cracks), or jcfpm export-vtk {a.out}")
     return 0 if at["status"] in FINISHED else 3
 
 
@@ -177,6 +180,18 @@ def cmd_inspect(a):
     return 0
 
 
+# ----------------------------------------------------------------------------- export-vtk
+def cmd_export_vtk(a):
+    from .api import export_vtk
+
+    written = export_vtk(a.run, a.out_dir, prefix=a.prefix)
+    for kind, files in written.items():
+        print(f"{kind:10s} {files[0]}  ({files[1].name})")
+    if "cracks" not in written:
+        print(f"{a.run}: no 'cracks' group (written before cracks were recorded): the spheres only")
+    return 0
+
+
 # ----------------------------------------------------------------------------- calibrate
 def _bounds(items):
     """``NAME`` or ``NAME=LO:HI`` (--free) into ``{name: (lo, hi) or None}``."""
@@ -261,6 +276,10 @@ EXAMPLES = {
   jcfpm inspect run.h5 --cracks figs/                             # crack figures
   jcfpm inspect run.h5 --snapshot out.png                         # 3D picture of the broken specimen
   jcfpm inspect pack.h5 --gamma 1.4                               # packing: count, solid fraction, coordination""",
+    "export-vtk": """examples:
+  jcfpm export-vtk run.h5                                         # run_vtk/run_final_{particles,cracks,discs}_NNNNNN.vtu, .pvd
+  jcfpm export-vtk run.h5 -o vtk/ --prefix end                    # vtk/end_particles_NNNNNN.vtu, vtk/end_particles.pvd, ...
+(ParaView opens the run file itself through run.xdmf and run.cracks.xdmf, which jcfpm simulate writes beside it)""",
     "calibrate": """examples:
   jcfpm calibrate --packing p1.h5 --packing p2.h5 --target ucs=13.72e6 --target strain_at_peak=0.00197 --out-dir cal
   jcfpm calibrate --packing p1.h5 --packing p2.h5 --curve config/curves/fib_mc2010_fcm13.72MPa.csv --out-dir cal
@@ -280,7 +299,7 @@ def build_parser():
     p = argparse.ArgumentParser(
         prog="jcfpm", formatter_class=_Help,
         description="JCFPM discrete-element solver: packings; uniaxial compression, direct tension, confined "
-                    "compression and Brazilian splitting tests; calibration. 'jcfpm SUBCOMMAND --help' shows each subcommand's options and examples.",
+                    "compression and Brazilian splitting tests; calibration; ParaView files of a run. 'jcfpm SUBCOMMAND --help' shows each subcommand's options and examples.",
         epilog="exit codes: 0 done, 2 bad input (nothing written), 3 the run diverged or a calibration missed "
                "its targets.\ndocumentation: README.md and docs/ in the repository")
     p.add_argument("--version", action="version", version=f"jcfpm {__version__}")
@@ -352,6 +371,21 @@ def build_parser():
     s.add_argument("--gamma", type=float, default=1.45, help="interaction range for the packing coordination [-]")
     s.set_defaults(func=cmd_inspect)
 
+    s = sub.add_parser("export-vtk", help="write the final state of a run file as ParaView (VTK) files",
+                       formatter_class=_Help, epilog=EXAMPLES["export-vtk"],
+                       description="Write the final state of a finished run, from its run file alone, as VTK XML "
+                                   "files: the spheres (radius, displacement, velocity, broken bonds, damage), the "
+                                   "cracks (one point per rupture: mode, normal, energy, disc radius, ...) and the "
+                                   "cracks as discs (polygons), each with a one-frame .pvd collection "
+                                   "(docs/visualisation.md).")
+    s.add_argument("run", metavar="RUN", help="run file (HDF5, from jcfpm simulate)")
+    s.add_argument("-o", "--out-dir", default=None, metavar="FOLDER",
+                   help="folder of the files (created); unset: RUN_vtk beside RUN.h5")
+    s.add_argument("--prefix", default=None, metavar="NAME",
+                   help="file-name prefix: NAME_particles_NNNNNN.vtu (NNNNNN the last step), NAME_particles.pvd, ...; "
+                        "unset: RUN_final")
+    s.set_defaults(func=cmd_export_vtk)
+
     s = sub.add_parser("calibrate", help="calibrate parameters to a UCS, strain at peak, slope, UTS or curve",
                        formatter_class=_Help, epilog=EXAMPLES["calibrate"],
                        description="Find parameters whose seed-mean response meets the targets: a scaling step, "
@@ -389,6 +423,7 @@ def build_parser():
     s.add_argument("--out-dir", required=True,
                    help="folder for summary.json, report.md, params.yaml, curves.csv, calibration.png")
     s.set_defaults(func=cmd_calibrate)
+
     return p
 
 

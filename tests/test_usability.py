@@ -202,5 +202,18 @@ def test_one_version_source_and_citation_agree():
 
     root = Path(__file__).resolve().parents[1]
     assert 'dynamic = ["version"]' in (root / "pyproject.toml").read_text()
-    assert str(yaml.safe_load((root / "CITATION.cff").read_text())["version"]) == __version__
+    cff = yaml.safe_load((root / "CITATION.cff").read_text())
+    assert str(cff["version"]) == __version__
     assert version("jcfpm") == __version__
+    import datetime
+
+    assert datetime.date.fromisoformat(str(cff["date-released"])) <= datetime.date.today()
+
+
+def test_package_metadata_names_authors_and_classifiers():
+    from importlib.metadata import metadata
+
+    meta = metadata("jcfpm")
+    assert meta["Author"] or meta["Author-email"]
+    assert any(c.startswith("Topic :: Scientific/Engineering") for c in meta.get_all("Classifier"))
+    assert meta["License"] or meta["License-Expression"]

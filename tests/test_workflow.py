@@ -39,6 +39,11 @@ def test_every_table_and_figure_exists_and_holds_numbers(quick):
         assert rows, t
         numbers = [v for r in rows for v in r.values() if v not in ("", None)]
         assert any(_is_number(v) for v in numbers), t
+    _every_csv_is_si_with_its_units(res)
+    study = _read_table(res / "tables" / "study_size.csv")  # the variant's factor, a number; the UCS in Pa
+    assert study.radius.dtype == float and sorted(study.radius) == [0.8e-3, 1.0e-3] and (study.ucs > 1e5).all()
+    young = _read_table(res / "tables" / "study_young.csv")  # the particles' E (the factor) beside the specimen's
+    assert sorted(young.young) == [10e9, 17e9] and "young_modulus_std" in young.columns and (young.young_modulus > 1e8).all()
     figs = {f.stem for f in (res / "figures").glob("fig_*.png")}
     assert {"fig_4_1", "fig_5_2", "fig_5_4", "fig_5_5", "fig_5_6", "fig_5_7", "fig_5_9", "fig_5_10", "fig_5_19",
             "fig_5_20", "fig_5_24", "fig_young", "fig_poisson", "fig_friction"} <= figs
@@ -61,8 +66,8 @@ def test_premise_study_compares_compression_with_tension(quick):
     rows = list(csv.DictReader(open(res / "tables" / "premise.csv")))
     assert [float(r["gamma"]) for r in rows] == [1.3, 1.45]
     for r in rows:
-        assert float(r["ucs_mpa"]) > float(r["uts_mpa"]) > 0  # compression is the stronger test
-        assert float(r["ratio"]) == pytest.approx(float(r["ucs_mpa"]) / float(r["uts_mpa"]), rel=1e-5)
+        assert float(r["ucs"]) > float(r["uts"]) > 1e5  # compression is the stronger test (SI: Pa)
+        assert float(r["ratio"]) == pytest.approx(float(r["ucs"]) / float(r["uts"]), rel=1e-9)
     ans = json.loads((res / "premise" / "summary.json").read_text())
     assert ans["references"]["ec2_fctm"]["ratio"] == pytest.approx(7.98, abs=0.01)
     assert "UCS/UTS" in (res / "premise" / "report.md").read_text()
@@ -77,8 +82,8 @@ def test_confinement_study_fits_mohr_coulomb_and_zero_pressure_is_the_uniaxial_r
 
     res = quick / "results"
     rows = list(csv.DictReader(open(res / "tables" / "confinement.csv")))
-    assert [float(r["sigma3_mpa"]) for r in rows] == [0.0, 1.0, 2.0]
-    s1 = [float(r["sigma1_mpa"]) for r in rows]
+    assert [float(r["sigma3"]) for r in rows] == [0.0, 1.0e6, 2.0e6]  # SI: Pa
+    s1 = [float(r["sigma1"]) / 1e6 for r in rows]
     assert s1[1] > s1[0] + 1.0 and s1[2] > s1[1] + 1.0  # the peak rises by more than the pressure
     for r in rows[1:]:
         assert 0.0 < float(r["poisson_ratio"]) < 0.5
@@ -106,7 +111,7 @@ def test_poisson_study_maps_particle_nu_to_the_specimen(quick):
     for r in rows:
         assert 0.0 < float(r["specimen_nu"]) < 0.5
         nu = float(r["particle_nu"])
-        assert float(r["voigt_nu"]) == pytest.approx((1 - nu) / (4 + nu), rel=1e-5)  # CSV: 6 digits
+        assert float(r["voigt_nu"]) == pytest.approx((1 - nu) / (4 + nu), rel=1e-9)  # CSV: 12 digits
     s = json.loads((res / "poisson" / "summary.json").read_text())
     assert s["mapping"]["calibration"]["runs"] == 2 and _is_number(str(s["mapping"]["slope"]))
     assert "dilatancy" in (res / "poisson" / "report.md").read_text()
@@ -124,7 +129,7 @@ def test_stability_outputs_exist_and_the_diverged_cell_is_recorded(quick):
     ok = [r for r in rows if r["knob"] == "map_gamma" and r["dt_safety"] == "0.8"]
     assert ok and all(r["status"] == "max_strain" for r in ok)
     dflt = [r for r in rows if r["knob"] == "dt_safety" and r["default"] == "True"]
-    assert dflt[0]["path"] == "results/runs/calibration/base/seed~1.h5" and _is_number(dflt[0]["ucs_err_pct"])
+    assert dflt[0]["path"] == "results/runs/calibration/base/seed~1.h5" and _is_number(dflt[0]["ucs_err"])
     hexa = [r for r in rows if r["knob"] == "map_method" and r["method"] == "hexagonal"]
     rand = [r for r in rows if r["knob"] == "map_method" and r["method"] == "random"]
     # the lattice has more bonds per sphere than the random packing (on this small box 12.4 against 10-11)
@@ -176,6 +181,36 @@ def test_rerun_does_nothing_and_a_changed_variant_reruns_alone(quick):
         cfg.write_text(text)
 
 
+def _read_table(path):
+    from jcfpm.reporting.tables import read_table
+
+    return read_table(path)
+
+
+def _every_csv_is_si_with_its_units(res):
+    """Every CSV under ``res`` reads back with pandas and read_table, has its CSVW sidecar with a unit for
+    every numeric column (and the key for every column), and no unit suffix left in its header."""
+    import json
+
+    import pandas as pd
+
+    from jcfpm.reporting.tables import UNIT_KEY, sidecar_path, unit_suffix
+
+    csvs = sorted(res.rglob("*.csv"))
+    assert csvs
+    for f in csvs:
+        header = list(pd.read_csv(f).columns)
+        cols = json.loads(sidecar_path(f).read_text())["tableSchema"]["columns"]
+        assert [c["name"] for c in cols] == header, f
+        for c in cols:
+            base = c["datatype"]["base"] if isinstance(c["datatype"], dict) else c["datatype"]
+            assert UNIT_KEY in c and (c[UNIT_KEY] is not None) == (base in ("number", "integer")), (f, c)
+        left = [h for h in header if (u := unit_suffix(h)) is not None and u[5]]
+        assert not left, (f, left)
+        assert set(_read_table(f).attrs["units"]) == set(header), f
+    return csvs
+
+
 def _is_number(v):
     try:
         float(v)
@@ -214,6 +249,8 @@ def test_calibrate_target_writes_summary_table_and_figures(quick):
     rows = list(csv.DictReader(open(res / "tables" / "calibration.csv")))
     assert [r["case"] for r in rows] == ["experiment", "cohesion~6e+06", "radius~0.0008"]
     assert all(r["converged"] == "True" for r in rows)
+    assert float(rows[0]["ucs"]) == pytest.approx(s["ucs_mean"], rel=1e-9)  # SI: Pa
+    _every_csv_is_si_with_its_units(res)  # curves.csv of every case included
     assert "params:" in (res / "calibration" / "calibrated.yaml").read_text()
     for f in ("calibration_fit", "calibration_nonunique", "fig_5_8"):
         assert (res / "figures" / f"{f}.png").stat().st_size > 5000
@@ -232,6 +269,8 @@ def test_sensitivity_target_writes_morris_indices_for_six_parameters(quick):
     outputs = {"ucs", "young_modulus", "strain_at_peak", "poisson_ratio", "uts"}
     assert {(x["output"], x["parameter"]) for x in rows} == {(o, p) for o in outputs for p in params}
     assert all(_is_number(x["mu_star"]) and _is_number(x["sigma"]) and _is_number(x["mu_star_conf"]) for x in rows)
+    assert {x["unit"] for x in rows} == {"Pa", "1"} and _read_table(res / "indices.csv").attrs["units"]["mu_star"] == "{unit}"
+    _every_csv_is_si_with_its_units(res)
     uts = {x["parameter"]: float(x["mu_star"]) for x in rows if x["output"] == "uts"}
     assert max(uts, key=uts.get) == "tensile_strength"  # a bond's tensile strength sets the specimen's
     assert uts["cohesion"] < 0.05 * uts["tensile_strength"]  # cohesion acts in shear only

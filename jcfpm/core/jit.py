@@ -2,7 +2,7 @@
 
 ``JIT_FLAGS`` is for serial kernels, ``PAR_FLAGS`` for kernels with ``prange``.
 ``cache=True`` stores the machine code (in ``__pycache__/numba-<hash of the kernel
-sources>``), so a second process starts simulating within seconds.  ``fastmath`` stays off: it would let LLVM
+sources>``, or a folder of ``NUMBA_CACHE_DIR``: :func:`cache_dir`), so a second process starts simulating within seconds.  ``fastmath`` stays off: it would let LLVM
 reorder sums and break bitwise reproducibility.
 
 Threading layer: OpenMP, else numba's own workqueue, TBB last.  With the TBB layer
@@ -21,7 +21,7 @@ import numba
 # calls from another file does (a law's run_steps calls the core's integrator): a stale cache
 # then runs old physics.  Keying the cache folder on the sources of every module of the
 # package that defines a kernel (found by "@njit", so a new law or scene is covered without a
-# list to keep) makes any edit recompile everything.  A user's NUMBA_CACHE_DIR still wins.
+# list to keep) makes any edit recompile everything, also inside a user's NUMBA_CACHE_DIR.
 def kernel_files(package=Path(__file__).resolve().parents[1]):
     """The package's source files that the cache key covers: every module of every subpackage that
     defines a kernel (its source holds ``@njit``), and this file (the flags)."""
@@ -38,8 +38,23 @@ def cache_key(package=Path(__file__).resolve().parents[1]):
     return h.hexdigest()[:16]
 
 
-if "NUMBA_CACHE_DIR" not in os.environ:
-    numba.config.CACHE_DIR = str(Path(__file__).resolve().parents[1] / "__pycache__" / f"numba-{cache_key()}")
+def cache_dir(environ=os.environ, package=Path(__file__).resolve().parents[1]):
+    """Where the compiled kernels are kept: ``jcfpm-<cache_key>`` inside ``$NUMBA_CACHE_DIR`` when it
+    is set (a cluster's shared or node-local folder: the Snakefile sets it from the config key
+    ``numba_cache_dir``), else ``numba-<cache_key>`` in the package's ``__pycache__``, or in
+    ``$XDG_CACHE_HOME/jcfpm`` (``~/.cache/jcfpm``) where the package folder is read-only (an
+    installation shared by many users).  The key is in every case, so an edited kernel never
+    meets machine code compiled from the old source."""
+    key = cache_key(package)
+    if environ.get("NUMBA_CACHE_DIR"):
+        return str(Path(environ["NUMBA_CACHE_DIR"]) / f"jcfpm-{key}")
+    if os.access(package, os.W_OK):
+        return str(package / "__pycache__" / f"numba-{key}")
+    home = Path(environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return str(home / "jcfpm" / f"numba-{key}")
+
+
+numba.config.CACHE_DIR = cache_dir()
 
 if "NUMBA_THREADING_LAYER" not in os.environ and "NUMBA_THREADING_LAYER_PRIORITY" not in os.environ:
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]

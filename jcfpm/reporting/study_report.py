@@ -44,7 +44,17 @@ def table_4_2(packs):
                          thesis_n=ref[0] if ref else np.nan, thesis_solid_fraction_pct=ref[1] if ref else np.nan,
                          diff_n_pct=_pct(n, ref[0]) if ref else np.nan,
                          diff_solid_fraction_pp=sf - ref[1] if ref else np.nan))
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=TABLE_4_2_COLUMNS)
+
+
+TABLE_4_2_COLUMNS = ["radius_mm", "n_particles", "solid_fraction_pct", "seeds", "n_min", "n_max",
+                     "solid_fraction_min_pct", "solid_fraction_max_pct", "thesis_n", "thesis_solid_fraction_pct",
+                     "diff_n_pct", "diff_solid_fraction_pp"]
+TABLE_4_5_COLUMNS = ["radius_mm", "young_gpa", "poisson", "gamma", "packing_pct", "kn_mn_per_m", "ks_mn_per_m",
+                     "thesis_kn", "thesis_ks", "thesis_packing_pct"]
+TABLE_5_1_COLUMNS = ["quantity", "jcfpm_mean", "jcfpm_spread", "thesis_dem", "experiment", "jcfpm_vs_experiment_pct",
+                     "thesis_vs_experiment_pct"]
+TABLE_5_2_COLUMNS = ["radius_mm", "random_pct", "hexagonal_pct", "thesis_random_pct", "thesis_hexagonal_pct"]
 
 
 def table_4_5(packs, params):
@@ -59,13 +69,13 @@ def table_4_5(packs, params):
                          ks_mn_per_m=params["poisson"] * kn / 1e6,
                          thesis_kn=ref[0] if ref else np.nan, thesis_ks=ref[1] if ref else np.nan,
                          thesis_packing_pct=ref[2] if ref else np.nan))
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=TABLE_4_5_COLUMNS)
 
 
 def table_5_1(df):
     d = df[(df.study == "calibration") & df.status.isin(OK)]
     if d.empty:
-        return pd.DataFrame()
+        return pd.DataFrame(columns=TABLE_5_1_COLUMNS)
     ucs, eps = d.ucs.mean(), d.strain_at_peak.mean()
     exp = thesis.EXPERIMENT
     return pd.DataFrame([
@@ -95,7 +105,49 @@ def table_5_2(packs):
         rows.append(dict(radius_mm=rmm, random_pct=ran.iloc[0] if len(ran) else np.nan,
                          hexagonal_pct=hexa.iloc[0] if len(hexa) else np.nan,
                          thesis_random_pct=ref[0], thesis_hexagonal_pct=ref[1]))
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=TABLE_5_2_COLUMNS)
+
+
+def table_5_1_si(t):
+    """Table 5.1 (:func:`table_5_1`) for its CSV: one row per quantity (``ucs``, ``strain_at_peak``), its SI
+    unit in the column ``unit`` (the psi row is the MPa row in other units: left out)."""
+    rows = []
+    for _, r in t.iterrows():
+        q = str(r.quantity)
+        if q.endswith("[psi]"):
+            continue
+        name, unit, scale = ("ucs", "Pa", 1e6) if q.endswith("[MPa]") else ("strain_at_peak", "1", 1.0)
+        rows.append(dict(quantity=name, unit=unit, **{k: r[k] * scale for k in TABLE_5_1_COLUMNS[1:5]},
+                         **{k: r[k] for k in TABLE_5_1_COLUMNS[5:]}))
+    return pd.DataFrame(rows, columns=["quantity", "unit"] + TABLE_5_1_COLUMNS[1:])
+
+
+#: the units and CSV names of the report's tables beside the unit suffixes (jcfpm.reporting.tables.write_table)
+CSV_UNITS = {
+    "table_4_2": dict(units={"thesis_n": ("1", "spheres in the thesis (Table 4.2)"),
+                             "diff_n": ("1", "relative difference of the mean count from the thesis'"),
+                             "diff_solid_fraction": ("1", "solid fraction minus the thesis'")}),
+    "table_4_5": dict(units={"kn": ("N m-1", "normal bond stiffness kn = E R (eq. 4.4, equal radii)"),
+                             "ks": ("N m-1", "shear bond stiffness ks = ν kn"),
+                             "thesis_kn": ("N m-1", "kn in the thesis (Table 4.5)"),
+                             "thesis_ks": ("N m-1", "ks in the thesis (Table 4.5)")},
+                      names={"packing_pct": "solid_fraction_pct", "thesis_packing_pct": "thesis_solid_fraction_pct",
+                             "thesis_kn": "thesis_kn_mn_per_m", "thesis_ks": "thesis_ks_mn_per_m"}),
+    "table_5_1": dict(units={"quantity": (None, "quantity (column name of the study tables)"),
+                             "unit": (None, "SI unit of the row's jcfpm_mean, jcfpm_spread, thesis_dem, experiment"),
+                             "jcfpm_mean": ("{unit}", "jcfpm, mean over the calibration case's seeds"),
+                             "jcfpm_spread": ("{unit}", "jcfpm, sample standard deviation over the seeds"),
+                             "thesis_dem": ("{unit}", "the thesis' DEM model (Yade), Table 5.1"),
+                             "experiment": ("{unit}", "the experiment, Table 5.1"),
+                             "jcfpm_vs_experiment": ("1", "relative difference of jcfpm from the experiment"),
+                             "thesis_vs_experiment": ("1", "relative difference of the thesis from the experiment")}),
+    "table_5_2": dict(names={"random_pct": "solid_fraction_random_pct", "hexagonal_pct": "solid_fraction_hexagonal_pct",
+                             "thesis_random_pct": "thesis_solid_fraction_random_pct",
+                             "thesis_hexagonal_pct": "thesis_solid_fraction_hexagonal_pct"}),
+    # a study table (jcfpm.reporting.results.study_table): its E is the specimen's modulus, not the particles' E
+    "study": dict(names={"young_gpa": "young_modulus_gpa", "young_gpa_std": "young_modulus_gpa_std",
+                         "peak_mpa": "peak_stress_mpa", "peak_mpa_std": "peak_stress_mpa_std"}),
+}
 
 
 def make_tables(df, packs, params, outdir):
@@ -110,10 +162,14 @@ def make_tables(df, packs, params, outdir):
         tables[f"study_{study}"] = (f"Study '{study}': mean, spread (std) and range over seeds", study_table(df, study))
     md = ["# jcfpm study tables", ""]
     for name, (title, t) in tables.items():
-        md.append(write_table(t, outdir / f"{name}.csv", title) if not t.empty else f"### {title}\n\n(no data)\n")
-        if t.empty:  # an empty table still gets its file, so the workflow's outputs are complete
-            with atomic_path(outdir / f"{name}.csv") as tmp:
-                tmp.write_text("")
+        # an empty table still gets its file (its header), so the workflow's outputs are complete
+        opts = CSV_UNITS.get("study" if name.startswith("study_") else name, {})
+        if name == "table_5_1":
+            write_table(table_5_1_si(t), outdir / f"{name}.csv", title, **opts)
+            text = markdown(t, title)
+        else:
+            text = write_table(t, outdir / f"{name}.csv", title, **opts)
+        md.append(text if not t.empty else f"### {title}\n\n(no data)\n")
     with atomic_path(outdir / "summary.md") as tmp:
         tmp.write_text("\n".join(md))
     return {k: v[1] for k, v in tables.items()}

@@ -36,16 +36,33 @@ listing the frames written since).
 
 meshio cannot read back a file without points (ParaView can): the crack files of the
 frames before the first rupture have no points.
+
+The end state of a finished run, from its run file alone (no re-run):
+
+:func:`write_xdmf`
+    ``RUN.xdmf`` (the spheres) and ``RUN.cracks.xdmf`` (the cracks) beside ``RUN.h5``: XDMF 3
+    descriptions of the run file's own datasets, referenced as ``RUN.h5:/final/positions`` (no data
+    copied; only the trivial vertex connectivity 0 .. n-1 is written inline), so that ParaView (and
+    meshio) open the run file.  Two files because meshio reads one grid per file (a ``Domain``
+    with one ``Grid``); no ``Function`` items (displacement = positions - positions0, disc radius
+    sqrt(area / pi)), since meshio's reader cannot read them (it needs ``Format`` on every item):
+    the spheres carry ``initial_position``, the cracks ``area``, and docs/visualisation.md gives the
+    ParaView Calculator and Glyph recipe.  :func:`jcfpm.api.simulate` writes them after the run file.
+:func:`export_final`
+    the three VTK files of the final state (``PREFIX_particles``, ``_cracks``, ``_discs``
+    ``_NNNNNN.vtu``, the fields above, from the run file's ``final`` and ``cracks`` groups) and a
+    one-frame ``.pvd`` per kind (``jcfpm export-vtk``).
 """
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import meshio
 import numpy as np
 
-from ..io import atomic_path
+from ..io import atomic_path, read_run
 from ..scenes.acoustic import sphere_damage, unit_rows
 from ..scenes.analysis import strain_at_steps
 
@@ -108,8 +125,6 @@ def write_pvd(path, frames):
 
 def read_pvd(path):
     """The frames of a ``.pvd`` collection: ``[(timestep, file path), ...]`` (paths resolved beside it)."""
-    import xml.etree.ElementTree as ET
-
     path = Path(path)
     root = ET.parse(path).getroot()
     return [(float(d.get("timestep")), path.parent / d.get("file")) for d in root.iter("DataSet")]
@@ -209,3 +224,183 @@ class VtkWriter:
     def pvd(self, kind):
         """Path of the collection of ``kind`` ('particles', 'cracks' or 'discs')."""
         return self.outdir / f"{self.prefix}_{kind}.pvd"
+
+
+# ----------------------------------------------------------------------------- the end state, from a run file
+#: the spheres' attributes in ``RUN.xdmf``: (attribute name, dataset of the run file's ``final`` group)
+XDMF_SPHERES = (("radius", "radii"), ("damage", "sphere_damage"), ("initial_position", "positions0"),
+                ("velocity", "velocities"), ("broken_tensile", "sphere_broken_tensile"),
+                ("broken_shear", "sphere_broken_shear"), ("bonds_initial", "sphere_bonds_initial"))
+#: the cracks' attributes in ``RUN.cracks.xdmf``: (attribute name, dataset of the run file's ``cracks`` group)
+XDMF_CRACKS = (("normal", "normal"), ("mode", "mode"), ("energy", "energy"), ("area", "area"), ("step", "step"),
+               ("strain", "strain"), ("time", "time"), ("bond", "bond"), ("event", "event"))
+
+
+def xdmf_paths(run_file):
+    """``(RUN.xdmf, RUN.cracks.xdmf)``: the XDMF files of the spheres and of the cracks beside ``RUN.h5``."""
+    run_file = Path(run_file)
+    return run_file.with_suffix(".xdmf"), run_file.with_suffix(".cracks.xdmf")
+
+
+def _number_type(dtype):
+    """XDMF ``(DataType, Precision)`` of a numpy dtype (Char/Short/Int, UChar/UShort/UInt, Float)."""
+    dt = np.dtype(dtype)
+    if dt.kind == "f":
+        return "Float", str(dt.itemsize)
+    if dt.kind in "iub":
+        base = {1: "Char", 2: "Short", 4: "Int", 8: "Int"}[dt.itemsize]
+        return ("U" + base if dt.kind in "ub" else base), str(dt.itemsize)
+    raise ValueError(f"no XDMF number type for {dt}")
+
+
+def _data_item(parent, shape, dtype, text, fmt):
+    kind, precision = _number_type(dtype)
+    item = ET.SubElement(parent, "DataItem", Dimensions=" ".join(str(int(d)) for d in shape), DataType=kind,
+                         Precision=precision, Format=fmt)
+    item.text = text or " "  # an element with no text at all: meshio's reader fails on it
+    return item
+
+
+def _xdmf_grid(name, h5name, group, arrays, points, attributes):
+    """An XDMF 3 document (ElementTree) of one Polyvertex grid: geometry ``group/points`` of the HDF5 file
+    ``h5name``, and each ``(attribute, dataset)`` of ``attributes`` present in ``arrays`` (1-D: Scalar,
+    (n, 3): Vector; others left out), all by reference; ``points`` None: an empty grid.  ``arrays``: a mapping
+    (a run file's group as read, or :meth:`jcfpm.scenes.base.LoadTest.result`'s lazy one), each array read once."""
+    root = ET.Element("Xdmf", Version="3.0")
+    grid = ET.SubElement(ET.SubElement(root, "Domain"), "Grid", Name=name, GridType="Uniform")
+    xyz = None if points is None else np.asarray(arrays[points])
+    n = 0 if xyz is None else len(xyz)
+    topo = ET.SubElement(grid, "Topology", TopologyType="Polyvertex", NumberOfElements=str(n), NodesPerElement="1")
+    _data_item(topo, (n, 1), np.int64, " ".join(map(str, range(n))), "XML")  # vertex i is point i
+    geo = ET.SubElement(grid, "Geometry", GeometryType="XYZ")
+    if points is None:
+        _data_item(geo, (0, 3), np.float64, "", "XML")
+        return ET.ElementTree(root)
+    _data_item(geo, xyz.shape, xyz.dtype, f"{h5name}:/{group}/{points}", "HDF")
+    del xyz
+    present = set(arrays)  # the names alone (a lazy mapping makes an array when it is looked up)
+    for att, key in attributes:
+        if key not in present:
+            continue
+        a = np.asarray(arrays[key])
+        if len(a) != n or not (a.ndim == 1 or a.shape[1:] == (3,)):
+            continue
+        at = ET.SubElement(grid, "Attribute", Name=att, AttributeType="Scalar" if a.ndim == 1 else "Vector",
+                           Center="Node")
+        _data_item(at, a.shape, a.dtype, f"{h5name}:/{group}/{key}", "HDF")
+    return ET.ElementTree(root)
+
+
+def _write_xml(path, tree):
+    ET.indent(tree)
+    with atomic_path(path) as tmp:
+        tree.write(tmp, encoding="utf-8", xml_declaration=True)
+
+
+def write_xdmf(run_file, run=None):
+    """Write ``RUN.xdmf`` (the spheres at the final state) and ``RUN.cracks.xdmf`` (one point per crack, at
+    its contact point at rupture) beside the run file ``RUN.h5``, each atomically; returns the two paths.
+
+    The datasets are referenced by the run file's name (``RUN.h5:/final/positions``), so the three files
+    move together.  Spheres: point i is sphere i (packing order); attributes of :data:`XDMF_SPHERES` that the
+    file holds (``radius`` [m], ``damage`` [-], ``initial_position`` [m] (displacement = coordinates -
+    initial_position), ``velocity`` [m/s], ``broken_tensile``, ``broken_shear``, ``bonds_initial``).  Cracks:
+    :data:`XDMF_CRACKS` (``normal`` (unit), ``mode`` (1 tensile, 2 shear), ``energy`` [J], ``area`` [m²]
+    (disc radius sqrt(area / pi)), ``step``, ``strain``, ``time`` [s] of rupture, ``bond``, ``event``); a run
+    without cracks gets an empty crack grid (ParaView's legacy "XDMF Reader" reports an error on an empty
+    topology and shows nothing; "Xdmf3 Reader S" and meshio read it), as does a run file from before cracks
+    were recorded (no ``cracks`` group: an empty grid written inline).
+    ``run``: the run's groups when at hand, ``{"final": ..., "cracks": ...}`` (what :func:`jcfpm.io.write_run`
+    wrote: :func:`jcfpm.api.simulate` passes the result, so that the end of a run reads nothing back); unset:
+    :func:`jcfpm.io.read_run` ``(run_file, final=True)``.
+    """
+    run_file = Path(run_file)
+    run = read_run(run_file, final=True) if run is None else run
+    spheres, cracks = xdmf_paths(run_file)
+    name = run_file.name
+    _write_xml(spheres, _xdmf_grid("spheres", name, "final", run["final"], "positions", XDMF_SPHERES))
+    cr = run.get("cracks") or {}  # no crack yet: the zero-row datasets (meshio, the Xdmf3 readers: an empty grid)
+    _write_xml(cracks, _xdmf_grid("cracks", name, "cracks", cr, "position" if "position" in set(cr) else None,
+                                  XDMF_CRACKS))
+    return spheres, cracks
+
+
+def final_sphere_fields(run):
+    """The sphere file's point data at the final state of a run file (:func:`jcfpm.io.read_run` with
+    ``final=True``), as :func:`sphere_fields` gives them during a run: ``(positions (n, 3) [m], dict)``.
+    ``displacement`` needs ``final/positions0`` (run files from before it have none); the per-sphere
+    counts come from the bond state where the file has no ``sphere_*`` datasets."""
+    fin = run["final"]
+    pos = np.asarray(fin["positions"], dtype=np.float64)
+    n = len(pos)
+    ids, mode = np.asarray(fin["bond_ids"]).reshape(-1, 2), np.asarray(fin["bond_mode"])
+    bt = fin.get("sphere_broken_tensile")
+    bt = np.bincount(ids[mode == 1].ravel(), minlength=n) if bt is None else bt
+    bs = fin.get("sphere_broken_shear")
+    bs = np.bincount(ids[mode == 2].ravel(), minlength=n) if bs is None else bs
+    dmg = fin.get("sphere_damage")
+    if dmg is None:
+        dmg = (bt + bs) / np.maximum(np.bincount(ids.ravel(), minlength=n), 1)
+    data = {"radius": np.asarray(fin["radii"], dtype=np.float64)}
+    if "positions0" in fin:
+        data["displacement"] = pos - fin["positions0"]
+    if "velocities" in fin:
+        data["velocity"] = np.asarray(fin["velocities"], dtype=np.float64)
+    data.update(broken_bonds=(bt + bs).astype(np.int32), broken_tensile=np.asarray(bt, dtype=np.int32),
+                broken_shear=np.asarray(bs, dtype=np.int32), damage=np.asarray(dmg, dtype=np.float64))
+    return pos, data
+
+
+def final_crack_fields(run):
+    """The crack file's points and point data from a run file's ``cracks`` group, in bond order, as
+    :func:`crack_fields` gives them during a run: ``(points (m, 3) [m], dict)``; ``disc_radius`` [m] is
+    ``sqrt(area / pi)`` (the bond radius ``min(Ra, Rb)``).  None for a run file without the group."""
+    cr = run.get("cracks")
+    if cr is None or "position" not in cr:
+        return None
+    srt = np.argsort(np.asarray(cr["bond"]), kind="stable")
+    ab = np.asarray(cr["sphere_ids"]).reshape(-1, 2)[srt].astype(np.int64)
+    return np.asarray(cr["position"], dtype=np.float64).reshape(-1, 3)[srt], {
+        "mode": np.asarray(cr["mode"])[srt].astype(np.int32),
+        "strain": np.asarray(cr["strain"], dtype=np.float64)[srt],
+        "step": np.asarray(cr["step"])[srt].astype(np.int64),
+        "bond": np.asarray(cr["bond"])[srt].astype(np.int64),
+        "sphere_a": ab[:, 0],
+        "sphere_b": ab[:, 1],
+        "normal": np.asarray(cr["normal"], dtype=np.float64).reshape(-1, 3)[srt],
+        "energy": np.asarray(cr["energy"], dtype=np.float64)[srt],
+        "disc_radius": np.sqrt(np.asarray(cr["area"], dtype=np.float64)[srt] / np.pi),
+    }
+
+
+def export_final(run, outdir, prefix="run"):
+    """Write the final state of a run file (:func:`jcfpm.io.read_run` with ``final=True``) to ``outdir``:
+    ``PREFIX_particles_NNNNNN.vtu``, ``PREFIX_cracks_NNNNNN.vtu`` and ``PREFIX_discs_NNNNNN.vtu`` (NNNNNN the
+    last step; the fields of the module docstring) and ``PREFIX_{particles,cracks,discs}.pvd``, one frame
+    each at the final time [s].  A run file without a ``cracks`` group (written before cracks were
+    recorded) gives the particles alone.  Returns ``{kind: [vtu, pvd]}``."""
+    outdir = Path(outdir)
+    h, at = run["history"], run["attrs"]
+    step = int(h["step"][-1]) if len(h.get("step", ())) else int(at.get("steps", 0))
+    t = float(h["time"][-1]) if len(h.get("time", ())) else step * float(at.get("dt", 0.0))
+    extra = {"step": step}
+    if len(h.get("strain", ())) and len(h.get("stress", ())):
+        extra.update(strain=f"{float(h['strain'][-1]):.9g}", stress=f"{float(h['stress'][-1]):.9g}")
+    written = {}
+
+    def frame(kind, write):
+        name = f"{prefix}_{kind}_{step:06d}.vtu"
+        write(outdir / name)
+        pvd = outdir / f"{prefix}_{kind}.pvd"
+        write_pvd(pvd, [(t, name, extra)])
+        written[kind] = [outdir / name, pvd]
+
+    pos, pdata = final_sphere_fields(run)
+    frame("particles", lambda p: write_vtu(p, pos, pdata))
+    cracks = final_crack_fields(run)
+    if cracks is not None:
+        cpts, cdata = cracks
+        frame("cracks", lambda p: write_vtu(p, cpts, cdata))
+        frame("discs", lambda p: write_discs(p, cpts, cdata["normal"], cdata["disc_radius"],
+                                             {"mode": cdata["mode"], "step": cdata["step"], "energy": cdata["energy"]}))
+    return written

@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from ..io import atomic_path, read_run
-from ..reporting.tables import json_safe, plus_minus, sample_std
+from ..reporting.tables import json_safe, plus_minus, sample_std, write_table
 from .design import captions_of, in_every_all, index_rule, no_run_requests, run_index, runs_of, study_runs
 
 #: Richart, Brandtzaeg & Brown (1928), Univ. Illinois Eng. Exp. Station Bulletin 185: the
@@ -125,6 +125,20 @@ def pressure_table(df):
         slope = np.diff(t.sigma1_mpa.to_numpy()) / np.diff(t.sigma3_mpa.to_numpy())
         t["slope_from_previous"] = np.concatenate([[math.nan], slope])
     return t
+
+
+#: descriptions, and the units of the columns without a unit suffix, of :func:`pressure_table` (its CSV:
+#: jcfpm.reporting.tables.write_table)
+TABLE_UNITS = {"sigma3": ("Pa", "confining pressure σ3"),
+               "sigma1": ("Pa", "axial stress σ1 at the peak, mean over the runs that passed it"),
+               "deviator": ("Pa", "deviator σ1 − σ3 at the peak"),
+               "passed_peak": ("1", "runs that passed their peak"),
+               "dilatancy_fraction": ("1", "axial stress at the dilatancy onset over the peak (mean)"),
+               "dilatancy_fraction_std": ("1", "sample standard deviation of the dilatancy onset over the peak"),
+               "dilatancy_runs": ("1", "runs whose volume reversed before the peak"),
+               "lateral_interior_ratio": ("1", "interior lateral stress over the confining pressure"),
+               "lateral_section_ratio": ("1", "lateral stress on the mid-height section over the confining pressure"),
+               "slope_from_previous": ("1", "d σ1 / d σ3 from the previous pressure (of the means)")}
 
 
 def mohr_coulomb(df):
@@ -319,16 +333,13 @@ def confinement_report(index, table_csv, table_md, report_md, summary_json, png_
     """Everything the workflow's ``confinement_report`` rule writes (each file atomically)."""
     from pathlib import Path
 
-    from ..reporting.tables import markdown
-
     runs = axial_runs(index)  # every run file read once for the table and the curves
     df = collect(runs)
     table = pressure_table(df)
     fit = mohr_coulomb(df)
-    with atomic_path(table_csv) as tmp:
-        table.to_csv(tmp, index=False, float_format="%.6g")
+    md = write_table(table, table_csv, "Confined compression: per confining pressure", ".4g", units=TABLE_UNITS)
     with atomic_path(table_md) as tmp:
-        Path(tmp).write_text(markdown(table, "Confined compression: per confining pressure", ".4g") + "\n")
+        Path(tmp).write_text(md + "\n")
     summary = dict(fit=json_safe(fit), pressures=[json_safe(r) for r in table.to_dict("records")],
                    runs=int(len(df)), wall_time_s=float(df.wall_time_s.sum()),
                    statuses=df.status.value_counts().to_dict())

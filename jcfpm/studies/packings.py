@@ -11,14 +11,14 @@ themselves come from :func:`jcfpm.specimen.packing.make_packing`.
 """
 from __future__ import annotations
 
-import csv
 import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from ..reporting import thesis
-from ..reporting.tables import md_table
+from ..reporting.tables import md_table, write_table
 from ..specimen import coordination, make_packing, radius_histogram
 
 RADII = (0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3)
@@ -70,17 +70,27 @@ def packing_row(method, radius, fuzz=0.0, seed=1, gammas=GAMMAS, **specimen):
     return row, pos, rad
 
 
-def write_csv(rows, path):
-    """Rows (list of dicts) to CSV; the union of keys is the header, in first-seen order."""
+#: the CSV names and units of the packing rows besides the unit suffixes (jcfpm.reporting.tables.write_table)
+CSV_NAMES = {"thesis_pct": "thesis_solid_fraction_pct", "yade_pct": "yade_solid_fraction_pct",
+             "pct_diff_pp": "solid_fraction_diff_pp"}
+CSV_UNITS = {"n": ("1", "spheres"), "thesis_n": ("1", "spheres in the thesis"), "yade_n": ("1", "spheres in Yade"),
+             "n_diff": ("1", "relative difference of the count from the thesis'"),
+             "solid_fraction_diff": ("1", "solid fraction minus the thesis'"),
+             "time_s": ("s", "time to generate the packing"),
+             "histogram_counts": (None, "spheres per radius bin, space-separated"),
+             "histogram_edges": ("m", "edges of the radius bins, space-separated")}
+
+
+def write_csv(rows, path, columns=()):
+    """Rows (list of dicts) as a table (:func:`jcfpm.reporting.tables.write_table`: SI, with its CSVW
+    sidecar); the union of keys is the header, in first-seen order (``columns`` without rows)."""
     keys = []
     for r in rows:
         keys += [k for k in r if k not in keys]
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in keys})
+    df = pd.DataFrame([{k: r.get(k) for k in keys} for r in rows], columns=keys or list(columns))
+    units = {**CSV_UNITS, **{k: ("1", f"bonds per sphere at γ = {k[len('coordination_g'):]}")
+                             for k in df.columns if k.startswith("coordination_g")}}
+    write_table(df, path, units=units, names=CSV_NAMES)
 
 
 def markdown_table(rows, columns):
@@ -226,7 +236,7 @@ def run_report(outdir, radii=RADII, fuzzes=FUZZES, fuzz_radius=1.25e-3, seed=1, 
                    r_mean_mm=round(float(rad.mean()) * 1e3, 4))
         counts, edges = radius_histogram(rad, 12)
         row["histogram_counts"] = " ".join(str(c) for c in counts)
-        row["histogram_edges_mm"] = " ".join(f"{e * 1e3:.4f}" for e in edges)
+        row["histogram_edges"] = " ".join(f"{e:.6g}" for e in edges)  # [m]
         fuzz_rows.append(row)
         log(f"random    r = {_mm(fuzz_radius):g} mm fuzz {f:g}: N = {row['n']}, "
             f"{row['solid_fraction_pct']:.2f} %")
@@ -237,9 +247,9 @@ def run_report(outdir, radii=RADII, fuzzes=FUZZES, fuzz_radius=1.25e-3, seed=1, 
                    f"{row['solid_fraction_pct']:.1f} %)", vmin=lo, vmax=hi)
         plot_histogram(rad, out / f"hist_{tag}.png",
                        f"radii, {_mm(fuzz_radius):g} mm fuzz {f:g} (N = {row['n']})")
-    write_csv(rand_rows, out / "table_4_2_random.csv")
-    write_csv(hex_rows, out / "table_5_2_hexagonal.csv")
-    write_csv(fuzz_rows, out / "fuzz.csv")
+    write_csv(rand_rows, out / "table_4_2_random.csv", [k for k, _ in RANDOM_COLUMNS])
+    write_csv(hex_rows, out / "table_5_2_hexagonal.csv", [k for k, _ in HEX_COLUMNS])
+    write_csv(fuzz_rows, out / "fuzz.csv", [k for k, _ in FUZZ_COLUMNS])
     md_r = markdown_table(rand_rows, RANDOM_COLUMNS)
     md_h = markdown_table(hex_rows, HEX_COLUMNS)
     md_f = markdown_table(fuzz_rows, FUZZ_COLUMNS)

@@ -34,7 +34,7 @@ import pandas as pd
 
 from ..io import FINISHED, atomic_path, read_run
 from ..reporting.results import study_run_attrs
-from ..reporting.tables import json_safe, plus_minus, sample_std
+from ..reporting.tables import json_safe, plus_minus, sample_std, write_table
 from .design import captions_of, in_every_all, index_rule, no_run_requests, run_index, runs_of, study_runs
 
 #: the studies this module reads (config ``studies``)
@@ -85,6 +85,19 @@ def nu_table(df):
                          dilatancy_fraction_std=sample_std(dil), dilatancy_runs=len(dil),
                          ucs_mpa=g.ucs.mean() / 1e6, young_modulus_gpa=g.young_modulus.mean() / 1e9))
     return pd.DataFrame(rows).sort_values("particle_nu").reset_index(drop=True)
+
+
+#: descriptions, and the units of the columns without a unit suffix, of :func:`nu_table` (its CSV:
+#: jcfpm.reporting.tables.write_table)
+TABLE_UNITS = {"particle_nu": ("1", "particle ν = ks/kn (the parameter poisson)"),
+               "specimen_nu": ("1", "specimen's Poisson's ratio, mid-height gauge, 10 % to 50 % of the peak (mean)"),
+               "specimen_nu_std": ("1", "sample standard deviation of the specimen's ν"),
+               "specimen_nu_full": ("1", "specimen's Poisson's ratio, whole-height gauge (mean)"),
+               "voigt_nu": ("1", "uniform-strain estimate (1 − α) / (4 + α), α the particle ν"),
+               "specimen_over_voigt": ("1", "specimen ν over the uniform-strain estimate"),
+               "dilatancy_fraction": ("1", "axial stress at the dilatancy onset over the peak (mean)"),
+               "dilatancy_fraction_std": ("1", "sample standard deviation of the dilatancy onset over the peak"),
+               "dilatancy_runs": ("1", "runs whose volume reversed before the peak")}
 
 
 def mapping(df):
@@ -226,8 +239,7 @@ def poisson_report(index, table_csv, report_md, summary_json, png_nu, png_volume
     if table.empty:
         raise ValueError("poisson study: no finished uniaxial run")
     mp = mapping(df)
-    with atomic_path(table_csv) as tmp:
-        table.to_csv(tmp, index=False, float_format="%.6g")
+    write_table(table, table_csv, "Poisson's ratio and dilatancy onset per particle ν", units=TABLE_UNITS)
     summary = dict(mapping=mp, per_particle_nu=table.to_dict("records"), runs=int(len(df)),
                    wall_time_s=float(df.drop_duplicates("file").wall_time_s.sum()),
                    concrete=dict(nu=CONCRETE_NU, nu_range=list(CONCRETE_NU_RANGE),

@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from ..io import FINISHED, atomic_path, read_run
-from ..reporting.tables import plus_minus
+from ..reporting.tables import plus_minus, write_table
 from ..reporting.thesis import CONCRETE_TENSION, DIRECT_TENSION_FRACTION, EXPERIMENT
 from .design import in_every_all, index_rule, no_run_requests, run_index, runs_of, study_runs
 
@@ -72,6 +72,15 @@ def premise_table(df):
             ratio_std=float(np.std(per_seed, ddof=1)) if len(per_seed) > 1 else math.nan,
             strain_at_peak_c=c.strain_at_peak.mean(), strain_at_peak_t=t.strain_at_peak.mean()))
     return pd.DataFrame(rows).sort_values("gamma").reset_index(drop=True)
+
+
+#: the units of :func:`premise_table`'s columns without a unit suffix (its CSV: jcfpm.reporting.tables.write_table)
+TABLE_UNITS = {"ucs_seeds": ("1", "seeds with a finished compression run"),
+               "uts_seeds": ("1", "seeds with a finished tension run"),
+               "ratio": ("1", "UCS / UTS, the ratio of the means"),
+               "ratio_std": ("1", "sample standard deviation of the per-seed UCS / UTS"),
+               "strain_at_peak_c": ("1", "strain at the peak, compression"),
+               "strain_at_peak_t": ("1", "strain at the peak, tension")}
 
 
 def gamma_reaching(table, ratio):
@@ -182,8 +191,7 @@ def premise_report(index, table_csv, report_md, summary_json, png_strength, png_
     table = premise_table(df)
     if table.empty or table.ratio.isna().all():
         raise ValueError("premise study: no gamma has both a finished compression and a finished tension run")
-    with atomic_path(table_csv) as tmp:
-        table.to_csv(tmp, index=False, float_format="%.6g")
+    write_table(table, table_csv, "UCS and UTS against the interaction range", units=TABLE_UNITS)
     ans = answer(table)
     ans["runs"] = int(len(df))
     ans["wall_time_s"] = float(df.wall_time_s.sum())

@@ -41,7 +41,12 @@ Memory (MB, rounded up to 100 MB)::
     mem_mb = max(MEM_MIN, MARGIN * (MEM_BASE + N * MEM_PER_SPHERE[method])) * (1 + (attempt - 1) / 2)
 
 ``attempt`` is Snakemake's (1 on the first submission, 2 on the first retry ...): a job killed for its
-time limit is resubmitted with twice the time and continues from its checkpoint.
+time limit is resubmitted with twice the time and continues from its checkpoint.  No request asks for
+more than the config's ``cluster.max_runtime_min`` (a partition's time limit; 1 440 min by default): a
+longer run is killed at the limit and its next submission continues from the checkpoint, so it needs
+:func:`attempts_needed` submissions (the workflow warns when that is more than its retries allow).
+Jobs that ask for at most ``cluster.group_short_min`` minutes form the group ``short_runs``
+(:func:`job_group`), which ``profiles/slurm`` submits in bundles (``group-components``).
 
 Measurements behind the constants (this 2-core Xeon, one thread, README "Speed", docs/performance.md):
 
@@ -88,12 +93,35 @@ MEM_PER_SPHERE = {"random": 1.75e-3, "hexagonal": 2.25e-3, "rsa": 1.75e-3}   # M
 PACK_T_SPHERE = 150e-6  # s per kept sphere (random: 85-105 us measured)
 PACK_MEM_SPHERE = 0.5e-3   # MB per kept sphere (0.37 kB measured at 1.6 M)
 MARGIN = 1.5
+CHECKPOINT_LOSS_MIN = 5   # minutes of work a killed run loses at most (a checkpoint every 300 s of wall time)
 RUNTIME_MIN = 5         # minutes, the least a job asks for
 MEM_MIN = 1000          # MB, the least a job asks for
 LARGE_SPHERES = 40_000  # from this expected sphere count on, a run gets LARGE_THREADS threads
 LARGE_THREADS = 2
 
 _CYLINDER = dict(shape="cylinder", diameter=0.05, height=0.1, box=None)
+
+#: the config's ``cluster`` section where it is silent (workflow/schemas/config.schema.yaml)
+CLUSTER_DEFAULTS = {"max_runtime_min": 1440, "group_short_min": 10, "numba_cache_dir": None}
+
+
+def numba_cache_environment(cluster, non_local, environ):
+    """``{"NUMBA_CACHE_DIR": absolute path}`` for the workflow's jobs, or ``{}``: the ``cluster`` section's
+    ``numba_cache_dir``, else ``.snakemake/numba-cache`` of the working folder under a cluster executor
+    (``non_local``: the nodes share it, and the package folder may be read-only there); nothing where
+    ``environ`` already has ``NUMBA_CACHE_DIR`` (the user's wins) or a local run needs none."""
+    import os
+
+    if environ.get("NUMBA_CACHE_DIR"):
+        return {}
+    folder = cluster.get("numba_cache_dir") or (".snakemake/numba-cache" if non_local else None)
+    return {"NUMBA_CACHE_DIR": os.path.abspath(folder)} if folder else {}
+
+
+def cluster_settings(config):
+    """The config's ``cluster`` section with :data:`CLUSTER_DEFAULTS` where it says nothing (a config of
+    ``base: none`` without the section gets them all)."""
+    return {**CLUSTER_DEFAULTS, **((config or {}).get("cluster") or {})}
 
 
 def expected_spheres(method, radius, fuzz=0.0, shape="cylinder", diameter=0.05, height=0.1, box=None):
@@ -137,8 +165,26 @@ def simulate_wall_s(n_spheres, steps, threads=1):
     return T_START + n_spheres * T_SETUP + n_spheres * steps * T_STEP / speedup
 
 
-def _minutes(seconds, attempt):
-    return max(RUNTIME_MIN, math.ceil(MARGIN * seconds / 60.0)) * max(int(attempt), 1)
+def _minutes(seconds, attempt, max_runtime=None):
+    minutes = max(RUNTIME_MIN, math.ceil(MARGIN * seconds / 60.0)) * max(int(attempt), 1)
+    return minutes if max_runtime is None else min(minutes, int(max_runtime))
+
+
+def attempts_needed(request, max_runtime=None):
+    """Submissions a job of first-attempt ``request`` (a dict with ``runtime`` [min], uncapped) needs
+    when no submission may ask for more than ``max_runtime`` [min] and each continues from the
+    checkpoint of the one before (at most :data:`CHECKPOINT_LOSS_MIN` of work lost per kill)."""
+    if max_runtime is None or request["runtime"] <= max_runtime:
+        return 1
+    useful = max(int(max_runtime) - CHECKPOINT_LOSS_MIN, 1)
+    return int(math.ceil(request["runtime"] / useful))
+
+
+def job_group(request, short_min):
+    """The cluster job group of a job of first-attempt ``request`` (``runtime`` [min]): ``"short_runs"``
+    when it asks for at most ``short_min`` minutes (profiles/slurm bundles such jobs, ``group-components``,
+    into one sbatch job), else None (a job of its own).  ``short_min`` None or 0: no group."""
+    return "short_runs" if short_min and request["runtime"] <= short_min else None
 
 
 def _mb(mb, attempt):
@@ -146,11 +192,13 @@ def _mb(mb, attempt):
     return int(math.ceil(mb / 100.0) * 100)
 
 
-def simulate_request(n_spheres, steps, method="random", threads=None, attempt=1):
-    """What one ``simulate`` job asks for: ``dict(threads, runtime [min], mem_mb, priority)``."""
+def simulate_request(n_spheres, steps, method="random", threads=None, attempt=1, max_runtime=None):
+    """What one ``simulate`` job asks for: ``dict(threads, runtime [min], mem_mb, priority)``; no more run
+    time than ``max_runtime`` [min] (a partition's limit: the run continues from its checkpoint in the
+    next submission)."""
     threads = simulate_threads(n_spheres) if threads is None else int(threads)
     return dict(threads=threads,
-                runtime=_minutes(simulate_wall_s(n_spheres, steps, threads), attempt),
+                runtime=_minutes(simulate_wall_s(n_spheres, steps, threads), attempt, max_runtime),
                 mem_mb=_mb(MEM_BASE + n_spheres * MEM_PER_SPHERE.get(method, max(MEM_PER_SPHERE.values())), attempt),
                 priority=int(math.ceil(simulate_wall_s(n_spheres, steps, 1) / 60.0)))
 
@@ -161,14 +209,15 @@ def simulate_request(n_spheres, steps, method="random", threads=None, attempt=1)
 PACK_PRIORITY = 100_000
 
 
-def pack_request(n_spheres, attempt=1):
-    """What one ``pack`` job asks for: ``dict(runtime [min], mem_mb, priority)``."""
+def pack_request(n_spheres, attempt=1, max_runtime=None):
+    """What one ``pack`` job asks for: ``dict(runtime [min], mem_mb, priority)``, at most ``max_runtime``
+    [min] (a packing has no checkpoint; the largest, 1.6 M spheres, takes minutes)."""
     wall = T_START + n_spheres * PACK_T_SPHERE
-    return dict(runtime=_minutes(wall, attempt), mem_mb=_mb(MEM_BASE + n_spheres * PACK_MEM_SPHERE, attempt),
+    return dict(runtime=_minutes(wall, attempt, max_runtime), mem_mb=_mb(MEM_BASE + n_spheres * PACK_MEM_SPHERE, attempt),
                 priority=PACK_PRIORITY)
 
 
-def run_request(run, specimen=None, attempt=1, threads=None):
+def run_request(run, specimen=None, attempt=1, threads=None, max_runtime=None):
     """The request of a workflow run (an entry of :func:`jcfpm.studies.design.expand_studies`: ``packing``
     {method, radius, fuzz} and ``params``), on ``specimen`` (:func:`jcfpm.studies.design.specimen_arguments`),
     with ``spheres`` and ``steps`` added to :func:`simulate_request`'s dict; ``threads`` None: those of
@@ -180,13 +229,13 @@ def run_request(run, specimen=None, attempt=1, threads=None):
     if "n_spheres" in pk:  # a study's own packing file: its count and height (jcfpm.studies.design.own_packings)
         n, height = int(pk["n_spheres"]), float(pk["height"])
     steps = run_steps(run.get("params"), pk["radius"], pk.get("fuzz", 0.0), height)
-    return dict(simulate_request(n, steps, pk["method"], threads, attempt), spheres=n, steps=steps)
+    return dict(simulate_request(n, steps, pk["method"], threads, attempt, max_runtime), spheres=n, steps=steps)
 
 
-def packing_request(method, radius, fuzz=0.0, specimen=None, attempt=1):
+def packing_request(method, radius, fuzz=0.0, specimen=None, attempt=1, max_runtime=None):
     """The request of a workflow ``pack`` job, with ``spheres`` added to :func:`pack_request`'s dict."""
     n = expected_spheres(method, radius, fuzz, **(specimen or _CYLINDER))
-    return dict(pack_request(n, attempt), spheres=n)
+    return dict(pack_request(n, attempt, max_runtime), spheres=n)
 
 
 def request_table(radii=(0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3), methods=("random", "hexagonal"),

@@ -53,6 +53,7 @@ import pandas as pd
 
 from ..io import FINISHED, InputError, atomic_path, read_file_attrs
 from ..params import PARAMS, validate_params
+from ..reporting.tables import cf_unit, write_table
 from .design import PACKING_KEYS, captions_of, config_section, once, run_files, run_identity, study_runs
 from .stability import expand_stability
 
@@ -74,6 +75,21 @@ OUTPUTS = {
     "sigma1_confined": ("confined", "peak_stress", True, "Pa", "σ1 under confinement [MPa]", 1e-6),
     "k": ("confined", None, True, "-", "Mohr-Coulomb slope k [-]", 1.0),  # derived: (sigma1_confined - ucs) / p
 }
+#: the units of the design table's columns (``design.csv``; the parameters' come from the parameter table)
+DESIGN_UNITS = {"point": ("1", "design point"), "runs": ("1", "runs of the point (every scene and seed)"),
+                "runs_computed": ("1", "runs computed (a point the design visits twice runs once)"),
+                "wall_time_s": ("s", "wall time of the point's runs"),
+                **{o: (v[3], f"{v[4].split(' [')[0]}, seed mean") for o, v in OUTPUTS.items()}}
+#: the units of ``indices.csv``: mu_star, mu_star_conf, sigma, mu and mean_output in the row's output unit
+INDEX_UNITS = {"output": (None, "output (a column of design.csv)"), "parameter": (None, "design parameter"),
+               "unit": (None, "SI unit of the row's output (of mu_star, mu_star_conf, sigma, mu, mean_output)"),
+               "mu_star": ("{unit}", "mean of |elementary effect| over a full parameter range"),
+               "mu_star_conf": ("{unit}", "bootstrap 95 % half-width of mu_star"),
+               "sigma": ("{unit}", "standard deviation of the elementary effects"),
+               "mu": ("{unit}", "mean of the elementary effects"),
+               "mean_output": ("{unit}", "mean of the output over the design"),
+               "mu_star_rel": ("1", "mu_star over |mean_output|"), "sigma_rel": ("1", "sigma over |mean_output|"),
+               "trajectories": ("1", "trajectories used")}
 SYMBOLS = {"young": "E", "poisson": "ν", "tensile_strength": "t", "cohesion": "c", "friction_deg": "φ",
            "gamma": "γ"}
 
@@ -416,11 +432,11 @@ def sensitivity_report(index, settings_, indices_csv, design_csv, report_md, sum
     """Read the runs, compute the indices, write every output; returns the indices DataFrame."""
     df = collect(index)
     ind = morris_indices(df, settings_)
-    with atomic_path(design_csv) as tmp:
-        df.to_csv(tmp, index=False)
-    with atomic_path(indices_csv) as tmp:
-        ind[["output", "parameter", "mu_star", "mu_star_conf", "sigma", "mu", "mean_output", "mu_star_rel",
-             "sigma_rel", "unit", "trajectories"]].to_csv(tmp, index=False)
+    write_table(df, design_csv, "Morris design: parameter values and outputs (seed means) per point", units=DESIGN_UNITS)
+    cols = ["output", "parameter", "mu_star", "mu_star_conf", "sigma", "mu", "mean_output", "mu_star_rel", "sigma_rel",
+            "unit", "trajectories"]
+    write_table(ind[cols].assign(unit=ind.unit.map(cf_unit)), indices_csv,
+                "Morris indices per output and parameter", units=INDEX_UNITS)
     plot_morris(ind, png)
     write_report(ind, df, settings_, report_md)
     summary = dict(settings=settings_, points=len(df), runs=int(df.runs.sum()), runs_computed=int(df.runs_computed.sum()),

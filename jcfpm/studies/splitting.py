@@ -29,7 +29,7 @@ import pandas as pd
 
 from ..io import FINISHED, atomic_path, read_run
 from ..reporting.results import study_run_attrs
-from ..reporting.tables import json_safe, plus_minus, sample_std
+from ..reporting.tables import json_safe, plus_minus, sample_std, write_table
 from ..reporting.thesis import CONCRETE_TENSION
 from .design import captions_of, in_every_all, index_rule, no_run_requests, run_index, runs_of, study_runs
 
@@ -69,6 +69,13 @@ def seed_table(df):
         rows.append(dict(seed=seed, f_sp_mpa=fsp / 1e6, uts_mpa=uts / 1e6, ucs_mpa=ucs / 1e6,
                          f_sp_over_uts=fsp / uts, ucs_over_f_sp=ucs / fsp, ucs_over_uts=ucs / uts))
     return pd.DataFrame(rows)
+
+
+#: descriptions, and the units of the columns without a unit suffix, of :func:`seed_table` (its CSV:
+#: jcfpm.reporting.tables.write_table)
+TABLE_UNITS = {"f_sp": ("Pa", "splitting tensile strength f_sp = 2P / (π L D) at the peak load"),
+               "f_sp_over_uts": ("1", "f_sp / UTS"), "ucs_over_f_sp": ("1", "UCS / f_sp"),
+               "ucs_over_uts": ("1", "UCS / UTS")}
 
 
 def answer(table):
@@ -178,8 +185,7 @@ def splitting_report(index, table_csv, report_md, summary_json, png):
     ans["bearing_width"] = float(bearing.iloc[0]) if len(bearing) else math.nan
     ans["runs"] = int(len(df.drop_duplicates("file")))
     ans["wall_time_s"] = float(df.drop_duplicates("file").wall_time_s.sum())
-    with atomic_path(table_csv) as tmp:
-        table.to_csv(tmp, index=False, float_format="%.6g")
+    write_table(table, table_csv, "Splitting strength, direct tension and UCS per seed", units=TABLE_UNITS)
     with atomic_path(summary_json) as tmp:
         Path(tmp).write_text(json.dumps(json_safe(dict(ans, per_seed=table.to_dict("records"))), indent=1))
     plot(table, ans, index, png)

@@ -11,6 +11,14 @@ retries: 2                     # every rule: a job killed by the scheduler is su
 rerun-incomplete: true         # a run file of a killed job is never taken as finished
 keep-going: true               # one failed run does not stop the others
 printshellcmds: true
+group-components:              # short jobs (a run or packing that asks for at most the config's
+  - short_runs=20              # cluster.group_short_min, 10 min) go 20 at a time into one sbatch job
+                               # (Snakemake's group "short_runs", jcfpm.studies.resources.job_group)
+resources:                     # the most one sbatch job holds: a group runs as many of its jobs side by
+  - cpus_per_task=16           # side as fit (16 cores, 60 GB; <-- a node of your partition), the rest
+  - mem_mb=60000               # after them, and asks for the sum of the run times of the rounds
+set-resource-scopes:           # per sbatch job, not for the whole workflow (mem_mb is per job already)
+  - cpus_per_task=local
 default-resources:             # jobs whose rule does not say (aggregation, tables, figures, reports)
   slurm_partition: "main"      # <-- your cluster's partition (sinfo -s)
   slurm_account: "myaccount"   # <-- your account (sacctmgr show assoc user=$USER); or drop the

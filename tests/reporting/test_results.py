@@ -6,6 +6,7 @@ import pandas as pd
 from jcfpm.params import validate_params
 from jcfpm.reporting.results import PACKING_COLUMNS, packing_rows
 from jcfpm.reporting.study_report import make_tables
+from jcfpm.reporting.tables import read_table
 
 
 def test_no_generated_packing_gives_empty_packing_tables_and_the_study_table(tmp_path):
@@ -18,6 +19,12 @@ def test_no_generated_packing_gives_empty_packing_tables_and_the_study_table(tmp
                            status=["ok", "ok"], scene=["uniaxial"] * 2))
     tables = make_tables(df, packs, validate_params({}), tmp_path)
     assert tables["table_4_2"].empty and tables["table_5_2"].empty
-    mine = pd.read_csv(tmp_path / "study_mine.csv")
-    assert np.isclose(mine.ucs_mpa.iloc[0], 31.0) and mine.n_seeds.iloc[0] == 2
+    mine = pd.read_csv(tmp_path / "study_mine.csv")  # the CSV in SI, the variant's factor as a column
+    assert np.isclose(mine.ucs.iloc[0], 31.0e6) and mine.n_seeds.iloc[0] == 2 and mine.gamma.iloc[0] == 1.45
+    assert np.isclose(mine.young_modulus.iloc[0], 28.5e9)  # the specimen's modulus, not the particles' E
+    assert "young_modulus_std" in mine.columns and "young" not in mine.columns and "young_std" not in mine.columns
+    for name in ("table_4_2", "table_4_5", "table_5_1", "table_5_2"):  # no rows: the header, readable
+        empty = read_table(tmp_path / f"{name}.csv")
+        assert empty.empty and len(empty.columns) and set(empty.attrs["units"]) == set(empty.columns)
+    assert "radius" in pd.read_csv(tmp_path / "table_4_2.csv").columns
     assert "(no data)" in (tmp_path / "summary.md").read_text()

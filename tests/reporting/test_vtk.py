@@ -144,7 +144,7 @@ def test_vtk_dir_option_and_bad_value(tmp_path, capsys):
     assert cli.main(args + ["--vtk-every", "-5"]) == 2
     assert "--vtk-every -5" in capsys.readouterr().err and not (tmp_path / "r.h5").exists()
     assert cli.main(args + ["--vtk-every", "100", "--vtk-dir", str(tmp_path / "v")]) == 0
-    assert (tmp_path / "v" / "r_particles.pvd").exists() and (tmp_path / "v" / "r_cracks.pvd").exists()
+    assert all((tmp_path / "v" / f"r_{k}.pvd").exists() for k in ("particles", "cracks", "discs"))
     assert not (tmp_path / "r_vtk").exists()
 
 

@@ -69,3 +69,42 @@ def test_confined_runs_ask_for_their_hydrostatic_phase():
     uni = run_request(dict(packing=pk, params={}))
     assert zero["steps"] == uni["steps"]  # p = 0 is the uniaxial test
     assert conf["steps"] - uni["steps"] == 1950
+
+
+def test_runtime_capped_at_the_partition_limit_and_the_submissions_it_takes():
+    run = dict(packing=dict(method="random", radius=0.25e-3, fuzz=0.0), params={})
+    free = R.run_request(run)
+    assert free["runtime"] > 1440  # the 0.25 mm cylinder: more than a day's request uncapped
+    for attempt in (1, 2, 3):
+        assert R.run_request(run, attempt=attempt, max_runtime=1440)["runtime"] == 1440
+    small = R.run_request(dict(packing=dict(method="random", radius=1.25e-3, fuzz=0.0), params={}), max_runtime=1440)
+    assert small["runtime"] == R.run_request(dict(packing=dict(method="random", radius=1.25e-3, fuzz=0.0), params={}))["runtime"]
+    # each capped submission does max_runtime - CHECKPOINT_LOSS_MIN of work
+    need = R.attempts_needed(free, 1440)
+    assert need == -(-free["runtime"] // (1440 - R.CHECKPOINT_LOSS_MIN)) and need >= 2
+    assert R.attempts_needed(free, None) == 1 and R.attempts_needed(small, 1440) == 1
+    assert R.packing_request("random", 0.25e-3, max_runtime=5)["runtime"] == 5
+
+
+def test_short_jobs_form_one_group_and_long_ones_none():
+    short = R.run_request(dict(packing=dict(method="random", radius=1e-3, fuzz=0.0), params={}), BOX)
+    long = R.run_request(dict(packing=dict(method="random", radius=0.5e-3, fuzz=0.0), params={}))
+    assert short["runtime"] <= 10 < long["runtime"]
+    assert R.job_group(short, 10) == "short_runs" and R.job_group(long, 10) is None
+    assert R.job_group(short, 0) is None  # 0: no grouping
+
+
+def test_cluster_settings_defaults_where_the_config_is_silent():
+    assert R.cluster_settings({}) == R.CLUSTER_DEFAULTS
+    assert R.cluster_settings({"cluster": {"max_runtime_min": 720}})["max_runtime_min"] == 720
+    assert R.cluster_settings({"cluster": {"max_runtime_min": 720}})["group_short_min"] == R.CLUSTER_DEFAULTS["group_short_min"]
+
+
+def test_numba_cache_folder_for_the_jobs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cluster = R.cluster_settings({})
+    assert R.numba_cache_environment(cluster, False, {}) == {}  # a local run: the package's own cache
+    assert R.numba_cache_environment(cluster, True, {}) == {"NUMBA_CACHE_DIR": str(tmp_path / ".snakemake/numba-cache")}
+    mine = R.cluster_settings({"cluster": {"numba_cache_dir": "cache"}})
+    assert R.numba_cache_environment(mine, False, {}) == {"NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    assert R.numba_cache_environment(mine, True, {"NUMBA_CACHE_DIR": "/scratch/x"}) == {}  # the user's wins

@@ -198,13 +198,16 @@ def tiny(tmp_path_factory):
     for name, (seed, p) in cases.items():
         simulate(d / f"p{seed}.h5", {**base, **p}, d / f"{name}.h5", checkpoint_every_s=0, log=lambda *a: None)
 
-    def row(kind, knob, value, name, seed=1):
-        return dict(kind=kind, knob=knob, value=value, study=f"s_{knob}", variant=name, seed=seed, path=str(d / f"{name}.h5"))
+    def row(kind, knob, value, name, seed=1, variant=None):  # the variant labels as the workflow's (key~value)
+        variant = variant or ("base" if kind == "seed" else f"{knob}~{value:g}")
+        return dict(kind=kind, knob=knob, value=value, study=f"s_{knob}", variant=variant, seed=seed,
+                    path=str(d / f"{name}.h5"))
 
     index = [row("knob", "dt_safety", 0.4, "dt04"), row("knob", "dt_safety", 0.8, "dt08"),
              row("knob", "dt_safety", 1.6, "dt16"), row("knob", "strain_rate", 0.25, "r025"),
-             row("knob", "strain_rate", 0.5, "dt08"), row("map", "map_gamma", 1.45, "m08"),
-             row("map", "map_gamma", 1.45, "m16"), row("seed", "seed", 1, "dt08"), row("seed", "seed", 2, "seed2", 2)]
+             row("knob", "strain_rate", 0.5, "dt08"), row("map", "map_gamma", 1.45, "m08", variant="dt_safety~0.8/gamma~1.45"),
+             row("map", "map_gamma", 1.45, "m16", variant="dt_safety~1.6/gamma~1.45"), row("seed", "seed", 1, "dt08"),
+             row("seed", "seed", 2, "seed2", 2)]
     settings = dict(tolerances_pct=[1.0, 2.0], map_max_strain=0.001, size_study=None, seed_study="calibration",
                     defaults=dict(dt_safety=0.8, strain_rate=0.5, damping=0.4, verlet_margin=0.1, gamma=1.45,
                                   radius=1e-3, fuzz=0.0))
@@ -219,7 +222,8 @@ def test_report_records_the_diverged_run_and_writes_every_output(tiny):
     assert len(rows) == 9
     div = [r for r in rows if r["knob"] == "dt_safety" and float(r["value"]) == 1.6][0]
     assert div["status"].startswith("diverged at step ") and int(div["diverged_at_step"]) > 0
-    assert div["ucs_mpa"] == "" and div["ucs_err_pct"] == ""  # not defined, not dropped
+    assert div["ucs"] == "" and div["ucs_err"] == ""  # not defined, not dropped (the CSV in SI: ucs [Pa])
+    assert div["value_unit"] == "1" and [r for r in rows if r["knob"] == "strain_rate"][0]["value_unit"] == "s-1"
     dflt = [r for r in rows if r["knob"] == "strain_rate" and float(r["value"]) == 0.5][0]
     assert dflt["reference"] == "strain_rate = 0.25" and dflt["default"] == "True"
     assert float(dflt["t_peak_over_transit"]) > 10 and 0 <= float(dflt["ke_over_elastic_at_peak"]) < 0.1

@@ -1,11 +1,15 @@
 # Validation and the generic helpers: the run and packing lookups of the pack and simulate rules, their cluster
 # requests, the report captions. What a study reads and writes comes from its module (jcfpm.studies.STUDIES:
 # run_requests, inputs, params, outputs, in_all, captions); each rule file imports its own.
+import os
+
+from snakemake.logging import logger
 from snakemake.utils import validate
 
 from jcfpm.studies import all_outputs, captions, requests, study_files  # all_outputs: the Snakefile's; study_files: targets'
 from jcfpm.studies.design import packing_path, specimen_arguments
-from jcfpm.studies.resources import packing_request, run_request
+from jcfpm.studies.resources import (attempts_needed, cluster_settings, job_group, numba_cache_environment,
+                                     packing_request, run_request)
 
 
 validate(config, "../schemas/config.schema.yaml")
@@ -59,9 +63,10 @@ def run_params(wildcards):
     return _run(wildcards)["params"]
 
 
-def vtk_dir(wildcards):
-    """Where the ParaView files of a run go (config vtk_every > 0)."""
-    return f"results/vtk/{wildcards.study}/{wildcards.variant}/seed~{wildcards.seed}"
+def vtk_dir(kind="vtk"):
+    """The folder (a pattern of the run's wildcards) of a run's ParaView files: ``vtk``, the frames written during
+    the run (config vtk_every > 0, rule simulate); ``vtk_final``, its final state (rule export_vtk)."""
+    return f"results/{kind}/{{study}}/{{variant}}/seed~{{seed}}"
 
 
 def specimen():
@@ -69,10 +74,40 @@ def specimen():
 
 
 # ----------------------------------------------------------------------------- cluster requests (jcfpm.studies.resources)
+CLUSTER = cluster_settings(config)  # max_runtime_min, group_short_min, numba_cache_dir
+RETRIES = 2  # the simulate and pack rules' retries: a job killed at its time limit runs again from its checkpoint
+# where the jobs keep the compiled kernels (jcfpm.core.jit.cache_dir); cluster jobs inherit the environment
+os.environ.update(numba_cache_environment(CLUSTER, workflow.non_local_exec, os.environ))
+
+
 def simulate_request(wildcards, attempt=1, threads=None):
     """threads, priority, runtime [min] and mem_mb of a simulate job, from its expected spheres and steps
-    (runtime for ``threads`` threads: the rule's, after Snakemake capped them at --cores)."""
-    return run_request(_run(wildcards), specimen(), attempt, threads)
+    (runtime for ``threads`` threads: the rule's, after Snakemake capped them at --cores), the runtime
+    at most ``cluster.max_runtime_min``."""
+    return run_request(_run(wildcards), specimen(), attempt, threads, CLUSTER["max_runtime_min"])
+
+
+def simulate_group(wildcards):
+    """``short_runs`` for a run that asks for at most ``cluster.group_short_min`` minutes, else none."""
+    return job_group(run_request(_run(wildcards), specimen()), CLUSTER["group_short_min"])
+
+
+def long_runs(runs, max_runtime=CLUSTER["max_runtime_min"], retries=RETRIES):
+    """``(path, submissions needed)`` of the runs that need more submissions at the runtime cap than the
+    rule's retries give."""
+    out = []
+    for r in runs:
+        need = attempts_needed(run_request(r, specimen()), max_runtime)
+        if need > retries + 1:
+            out.append((r["path"], need))
+    return out
+
+
+if workflow.non_local_exec:  # on a cluster: a run that its retries cannot finish is said before it starts
+    for _path, _need in long_runs(OWNED.values()):
+        logger.warning(f"{_path}: needs {_need} submissions of at most cluster.max_runtime_min = "
+                       f"{CLUSTER['max_runtime_min']} min (each continues from the checkpoint), more than "
+                       f"the {RETRIES + 1} that retries: {RETRIES} allows: raise --retries or the cap")
 
 
 def simulate_threads(wildcards):
@@ -96,8 +131,16 @@ def cpus_per_task(wildcards, threads):
 
 
 def pack_request(wildcards, attempt=1):
-    """priority, runtime [min] and mem_mb of a pack job."""
-    return packing_request(wildcards.method, float(wildcards.radius), float(wildcards.fuzz), specimen(), attempt)
+    """priority, runtime [min] and mem_mb of a pack job (runtime at most ``cluster.max_runtime_min``)."""
+    return packing_request(wildcards.method, float(wildcards.radius), float(wildcards.fuzz), specimen(), attempt,
+                           CLUSTER["max_runtime_min"])
+
+
+def pack_group(wildcards):
+    """``short_runs`` for a packing that asks for at most ``cluster.group_short_min`` minutes (its runs
+    join it in one sbatch job where they are short too), else none."""
+    return job_group(packing_request(wildcards.method, float(wildcards.radius), float(wildcards.fuzz), specimen()),
+                     CLUSTER["group_short_min"])
 
 
 def pack_priority(wildcards):

@@ -10,10 +10,11 @@ rule pack:
     params:
         specimen=specimen(),
     priority: pack_priority
+    group: pack_group  # short ones bundled into one cluster job (profiles/slurm group-components)
     resources:
         runtime=pack_runtime,
         mem_mb=pack_mem_mb,
-    retries: 2
+    retries: RETRIES
     script:
         "../scripts/pack.py"
 

@@ -82,12 +82,21 @@ properties:
     maximum: 100
     default: 3
     description: default number of seeds per variant
+  cluster:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "what cluster jobs ask for (jcfpm.studies.resources.cluster_settings; a local run ignores it, docs/slurm.md)"
+    properties:
+      max_runtime_min: {type: [integer, "null"], minimum: 10, maximum: 1000000, default: 1440, description: "no job asks for more run time [min] (a partition's limit); a longer run continues from its checkpoint in the next submission; null: no cap"}
+      group_short_min: {type: number, minimum: 0, maximum: 100000, default: 10, description: "jobs that ask for at most this run time [min] form the group short_runs (profiles/slurm bundles them: group-components); 0: no group"}
+      numba_cache_dir: {type: [string, "null"], minLength: 1, default: null, description: "NUMBA_CACHE_DIR of every job (relative to the working folder); null: the package's __pycache__ locally, .snakemake/numba-cache under a cluster executor; an environment's NUMBA_CACHE_DIR wins"}
   vtk_every:
     type: integer
     minimum: 0
     maximum: 100000000
     default: 0
-    description: "ParaView files every N steps for every run, in results/vtk/{study}/{variant}/seed~S/ (0: none)"
+    description: "ParaView frames (VTK, .pvd) every N steps of every run, in results/vtk/{study}/{variant}/seed~S/, an output of the simulate rule (0: none; the final state of every run: the XDMF files beside its run file, `snakemake vtk`)"
   calibrate:
     type: object
     additionalProperties: false

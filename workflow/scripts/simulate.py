@@ -1,4 +1,5 @@
-"""Snakemake: one run of a test scene (jcfpm.api.simulate)."""
+"""Snakemake: one run of a test scene (jcfpm.api.simulate): the run file and its XDMF files, with vtk_every > 0 the
+ParaView frames."""
 import os
 import sys
 from pathlib import Path
@@ -14,16 +15,17 @@ setup_logging(sys.stderr)  # the log: timestamped lines, the compile step, one p
 
 params = dict(snakemake.params.sim, threads=snakemake.threads)  # noqa: F821
 on_sample = None
-if snakemake.params.vtk_every:  # noqa: F821
+if snakemake.params.vtk_every:  # the rule's output `vtk` (config vtk_every > 0): frames during the run  # noqa: F821
     from jcfpm.reporting.vtk import VtkWriter
 
-    on_sample = VtkWriter(snakemake.params.vtk_dir, prefix="run", every=snakemake.params.vtk_every)  # noqa: F821
+    on_sample = VtkWriter(snakemake.output.vtk, prefix="run", every=snakemake.params.vtk_every)  # noqa: F821
 # a job killed before finishing (or by the scheduler, then retried) left a checkpoint: continue from it;
 # checkpoints every JCFPM_CHECKPOINT_EVERY_S seconds of wall time (default 300)
 limits = validate_params(params)
 progress = ProgressPrinter(sys.stderr, max_strain=limits["max_strain"], max_steps=limits["max_steps"],
                            log_every_s=float(os.environ.get("JCFPM_LOG_EVERY_S", 60)))
-at = simulate(snakemake.input.packing, params, snakemake.output[0], resume=True, on_sample=on_sample,  # noqa: F821
+# the run file, then beside it the XDMF files of the outputs `xdmf` and `cracks_xdmf` (jcfpm.reporting.vtk.xdmf_paths)
+at = simulate(snakemake.input.packing, params, snakemake.output.run, resume=True, on_sample=on_sample,  # noqa: F821
               checkpoint_every_s=float(os.environ.get("JCFPM_CHECKPOINT_EVERY_S", 300)), progress=progress,
               specimen=dict(snakemake.params.specimen) or None)  # a study's own packing: its shape and size  # noqa: F821
 print({k: at[k] for k in ("scene", "status", "peak_stress", "strain_at_peak", "young_modulus", "steps", "wall_time_s")})

@@ -16,6 +16,7 @@ interpolated and taken through the origin if its first strain is above 0.
 """
 from __future__ import annotations
 
+import json
 import math
 import re
 from pathlib import Path
@@ -23,13 +24,15 @@ from pathlib import Path
 import numpy as np
 
 from ...io import InputError
+from ...reporting.tables import UNIT_KEY, sidecar_path
 
 #: strain units of a header ``strain [UNIT]``: factor to [-]
 STRAIN_UNITS = {"-": 1.0, "1": 1.0, "%": 1e-2, "permille": 1e-3, "‰": 1e-3, "µε": 1e-6, "με": 1e-6,
                 "microstrain": 1e-6}
 #: stress units: factor to [Pa]
 STRESS_UNITS = {"pa": 1.0, "kpa": 1e3, "mpa": 1e6, "gpa": 1e9, "psi": 6894.757293168, "n/mm2": 1e6, "n/mm²": 1e6}
-ACCEPTED = ("header line with the units, e.g. 'strain [-],stress [MPa]' (units in [ ] or ( )); strain: "
+ACCEPTED = ("header line with the units, e.g. 'strain [-],stress [MPa]' (units in [ ] or ( ), or in a CSVW "
+            "sidecar <name>.csv-metadata.json beside the file); strain: "
             "[-], [1], [%], [permille] or [‰], [µε] or [microstrain]; stress: [Pa], [kPa], [MPa], [GPa], [psi] "
             "(or [N/mm²]); '#' lines are comments")
 GRID_POINTS = 101
@@ -66,10 +69,24 @@ def _pick(columns, kind, words, path):
     return cand[0]
 
 
+def _sidecar_units(path):
+    """``{column: unit}`` of the CSVW sidecar beside ``path`` (a CSV of :func:`jcfpm.reporting.tables.write_table`,
+    as the calibration's ``curves.csv``); ``{}`` without one."""
+    side = sidecar_path(path)
+    if not side.exists():
+        return {}
+    try:
+        cols = json.loads(side.read_text())["tableSchema"]["columns"]
+        return {c["name"]: c[UNIT_KEY] for c in cols if c.get(UNIT_KEY)}
+    except (ValueError, KeyError, TypeError) as e:
+        raise InputError(f"target curve {path}: its sidecar {side.name} is not CSVW metadata ({e})") from None
+
+
 def read_curve_csv(path, sign=1):
     """A lab curve (strain [-], stress [Pa], compression positive) from a CSV file whose header
-    names the units (:data:`ACCEPTED`); ``#`` lines and blank lines are skipped; the delimiter is
-    ``,`` (or ``;`` or a tab, as in the header).  ``sign = -1`` flips a curve given with compression
+    names the units (:data:`ACCEPTED`), or whose CSVW sidecar ``<name>.csv-metadata.json`` does (a
+    table of :func:`jcfpm.reporting.tables.write_table`: the calibration's ``curves.csv``); ``#``
+    lines and blank lines are skipped; the delimiter is ``,`` (or ``;`` or a tab, as in the header).  ``sign = -1`` flips a curve given with compression
     negative.  Refused (InputError naming the file, and the line where it applies): no header or
     no units in it, an ambiguous column mapping, fewer than :data:`MIN_POINTS` points, a value that
     is not a number (NaN included), a strain that decreases, a curve with compression negative
@@ -88,10 +105,12 @@ def read_curve_csv(path, sign=1):
         raise InputError(f"target curve {path}: empty; expected a {ACCEPTED}")
     head_no, head = body[0]
     delim = "," if "," in head else ";" if ";" in head else "\t" if "\t" in head else ","
+    side = _sidecar_units(path)
     columns = []
     for text in head.split(delim):
         m = _COLUMN.match(text)
-        kind, factor = _unit_kind(m["unit"]) if m else (None, None)
+        unit = m["unit"] if m else side.get(text.strip())
+        kind, factor = _unit_kind(unit) if unit else (None, None)
         columns.append(dict(text=text.strip(), name=m["name"] if m else text.strip(), kind=kind, factor=factor))
     try:
         float(columns[0]["text"])

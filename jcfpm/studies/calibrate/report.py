@@ -12,8 +12,24 @@ import pandas as pd
 import yaml
 
 from ...io import InputError, atomic_path
-from ...reporting.tables import json_safe, write_table
+from ...reporting.tables import json_safe, read_table, write_table
 from .config import TARGET_KEYS
+
+
+#: the columns of ``curves.csv`` (the seed-mean curve; jcfpm.reporting.tables.write_table, and a target curve
+#: for :func:`jcfpm.studies.calibrate.curves.read_curve_csv`, which reads the units from its sidecar)
+CURVE_UNITS = {"strain": ("1", "axial strain"), "stress": ("Pa", "axial stress, compression positive, mean of the seeds")}
+#: descriptions, and the units of the columns without a unit suffix, of ``calibration.csv``
+TABLE_UNITS = {"case": (None, "calibration case"), "role": (None, "the case's role (main, alternative, finer model)"),
+               "ucs": ("Pa", "UCS, mean of the seeds"), "ucs_std": ("Pa", "UCS, sample standard deviation over the seeds"),
+               "ucs_error": ("1", "relative UCS error against its target"),
+               "strain_at_peak": ("1", "strain at the peak, mean of the seeds"),
+               "strain_std": ("1", "strain at the peak, sample standard deviation over the seeds"),
+               "strain_error": ("1", "relative error of the strain at peak against its target"),
+               "slope": ("Pa", "secant modulus of the specimen, mean of the seeds"),
+               "uts": ("Pa", "UTS, mean of the seeds"), "uts_error": ("1", "relative UTS error against its target"),
+               "curve_misfit": ("1", "RMS misfit of the mean curve over the lab peak stress"),
+               "converged": (None, "whether every target was met"), "seeds": ("1", "packings averaged")}
 
 
 def write_outputs(out_dir, res, target_curve=None):
@@ -22,8 +38,8 @@ def write_outputs(out_dir, res, target_curve=None):
     out_dir = Path(out_dir)
     curves = res.pop("curves")
     g, m = mean_curve(curves)[:2] if len(curves) > 1 else curves[0]
-    with atomic_path(out_dir / "curves.csv") as tmp:
-        np.savetxt(tmp, np.column_stack([g, m]), delimiter=",", header="strain [-],stress [Pa]", comments="")
+    write_table(pd.DataFrame({"strain": np.asarray(g, float), "stress": np.asarray(m, float)}), out_dir / "curves.csv",
+                "Mean stress-strain curve of the calibrated model", units=CURVE_UNITS)
     _write_fragment(out_dir / "params.yaml", res["parameters"],
                     f"# calibrated by jcfpm calibrate: mean of {res['seeds']} seeds, UCS {res['ucs_mean'] / 1e6:.3f} MPa, "
                     f"strain at peak {res['strain_at_peak_mean']:.5f} "
@@ -116,7 +132,7 @@ def calibration_report(case_dirs, main, out_dir, tables_dir, figures_dir):
     for d in case_dirs:
         d = Path(d)
         cases[d.name] = dict(summary=json.loads((d / "summary.json").read_text()),
-                             curve=np.loadtxt(d / "curves.csv", delimiter=",", skiprows=1))
+                             curve=read_table(d / "curves.csv")[["strain", "stress"]].to_numpy(float))
     if main not in cases:
         raise InputError(f"calibration report: main case {main!r} missing among {', '.join(cases)}")
     m = cases[main]["summary"]
@@ -158,7 +174,7 @@ def calibration_report(case_dirs, main, out_dir, tables_dir, figures_dir):
                          converged=s["converged"], seeds=s["seeds"], evaluations=s["evaluations"], runs=s["runs"],
                          wall_time_s=s["wall_time_s"]))
     df = pd.DataFrame(rows)
-    md = write_table(df, tables_dir / "calibration.csv", title="Calibration cases (jcfpm calibrate)")
+    md = write_table(df, tables_dir / "calibration.csv", title="Calibration cases (jcfpm calibrate)", units=TABLE_UNITS)
     uniq = uniqueness(cases, main)
     if uniq:
         top["uniqueness"] = uniq

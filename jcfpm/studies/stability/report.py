@@ -10,12 +10,13 @@ import pandas as pd
 
 from ...io import FINISHED as OK
 from ...io import atomic_path
+from ...reporting.tables import cf_unit, write_table
 from .config import MAP_AXES, REFERENCE_SMALLEST, axis_text
 from .figures import plot_map, plot_pareto
 from .measurements import cheapest, equal, same, seed_spread, setting_text, summary_table, value_text
 
 
-COLUMNS = ["kind", "knob", "value", "default", "status", "diverged_at_step", "ucs_mpa", "strain_at_peak",
+COLUMNS = ["kind", "knob", "value", "value_unit", "default", "status", "diverged_at_step", "ucs_mpa", "strain_at_peak",
            "slope_gpa", "reference", "is_reference", "ucs_err_pct", "strain_at_peak_err_pct", "slope_err_pct",
            "wall_time_s", "steps", "particle_steps", "n_particles", "dt_s", "t_peak_s", "t_transit_s",
            "t_peak_over_transit", "ke_over_elastic_at_peak", "max_ke_over_input", "dt_safety", "strain_rate",
@@ -23,12 +24,43 @@ COLUMNS = ["kind", "knob", "value", "default", "status", "diverged_at_step", "uc
            "path"]
 
 
+#: descriptions, and the units of the columns without a unit suffix, of ``summary.csv`` (the knobs' and
+#: the parameters' from the parameter table; jcfpm.reporting.tables.write_table)
+SUMMARY_UNITS = {
+    "kind": (None, "knob: a sweep run, seed_check: one re-run on another seed, seed: the seed spread, map: a map cell"),
+    "knob": (None, "the swept knob (map_<axis>: the stability map against it)"),
+    "value": ("{value_unit}", "the knob's value (a map: its axis value)"),
+    "value_unit": (None, "SI unit of the row's value"),
+    "default": (None, "whether the run is at the default settings"),
+    "ucs": ("Pa", "peak axial stress"), "slope": ("Pa", "initial slope: secant 10 % to 50 % of the peak"),
+    "reference": (None, "the sweep's reference run (the converged answer)"),
+    "is_reference": (None, "whether the run is its sweep's reference"),
+    "ucs_err": ("1", "relative UCS error against the reference"),
+    "strain_at_peak_err": ("1", "relative error of the strain at peak against the reference"),
+    "slope_err": ("1", "relative error of the initial slope against the reference"),
+    "dt_s": ("s", "time step"), "t_peak_s": ("s", "time of the peak"),
+    "t_transit_s": ("s", "time a compression wave takes to cross the specimen"),
+    "t_peak_over_transit": ("1", "t_peak / t_transit"),
+    "ke_over_elastic_at_peak": ("1", "kinetic over elastic energy at the peak"),
+    "max_ke_over_input": ("1", "max over the run of KE / (KE0 + W)"),
+}
+
+
+def value_unit(knob):
+    """The SI unit of a knob's value (``map_<axis>``: of the axis; None for the packing method)."""
+    from ...params import PARAMS
+
+    k = knob[len("map_"):] if knob.startswith("map_") else knob
+    if k in PARAMS:
+        return cf_unit(PARAMS[k].unit)
+    return {"radius": "m", "fuzz": "1", "seed": "1"}.get(k)
+
+
 def stability_report(index, settings, summary_csv, report_md, figures_dir):
     """Workflow entry point: ``summary.csv``, ``report.md`` and the figures (PNG and PDF)."""
     df = summary_table(index, settings["defaults"])
-    out = df.assign(ucs_mpa=df.ucs / 1e6, slope_gpa=df.slope / 1e9)[COLUMNS]
-    with atomic_path(summary_csv) as tmp:
-        out.to_csv(tmp, index=False)
+    out = df.assign(ucs_mpa=df.ucs / 1e6, slope_gpa=df.slope / 1e9, value_unit=df.knob.map(value_unit))[COLUMNS]
+    write_table(out, summary_csv, "Stability study: one row per run", units=SUMMARY_UNITS)
     figures_dir = Path(figures_dir)
     spread = seed_spread(df)
     figs = [plot_pareto(df, settings, spread, figures_dir / "stability_pareto.png")]
