@@ -48,6 +48,7 @@ include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/confinement.smk"
 include: "workflow/rules/poisson.smk"
 include: "workflow/rules/splitting.smk"
+include: "workflow/rules/infer.smk"
 include: "workflow/rules/studies.smk"  # last: a target per study of `studies` whose name is no rule above
 
 

@@ -19,6 +19,21 @@ calibrate:                 # `snakemake -j2 calibrate`: the automatic calibratio
   transfer:                # the finer model calibrated to the main case's mean curve
     radius: 0.8e-3         # [m]
     seeds: 1               # packings
+infer:                     # `snakemake -j2 infer`: the posterior of four free parameters on the small box (jcfpm.studies.infer; not part of `all`)
+  packing: {method: random, radius: 1.0e-3}   # the calibration case's packing of this profile
+  seeds: 2                 # packings per sample: their scatter is the likelihood's seed noise
+  params: {record_every: 20, max_strain: 0.01}   # finer sampling of the peak; room for a late peak (low E, high t)
+  free:                    # prior box [their unit], uniform in the sampling space (log: log-uniform)
+    cohesion: {range: [4.0e+6, 16.0e+6], scale: log}          # c [Pa]
+    tensile_strength: {range: [1.5e+6, 4.5e+6], scale: log}   # t [Pa]
+    young: {range: [8.0e+9, 25.0e+9], scale: log}             # particle E [Pa]
+    gamma: {range: [1.35, 1.55], scale: linear}               # interaction range [-]
+  targets:                 # the calibrate section's targets; uncertainty: the lab's relative one [1]
+    ucs: {value: 5.0e+6, uncertainty: 0.03}             # [Pa]
+    young_modulus: {value: 4.0e+9, uncertainty: 0.03}   # secant 10-50 % [Pa]
+  samples_per_iteration: 12   # N per iteration: 2 x 12 samples x 2 seeds = 48 runs of about 1 s
+  iterations: 2            # 0: Sobol points of the prior; 1: drawn from the posterior of iteration 0
+  sampler_seed: 1          # seed of the Sobol scrambling and of the proposals
 sensitivity:               # `snakemake -j2 sensitivity`: Morris screening on the small box (not part of `all`)
   packing: {method: random, radius: 1.0e-3}   # the calibration case's packing of this profile
   seeds: 1                 # packings per design point

@@ -1,4 +1,4 @@
-"""Command line: jcfpm pack, simulate, inspect, export-vtk, calibrate (also ``python -m jcfpm``).
+"""Command line: jcfpm pack, simulate, inspect, export-vtk, calibrate, infer (also ``python -m jcfpm``).
 
 Exit codes: 0 success, 2 bad input (nothing written), 3 the run failed or diverged
 (a run file with its status is written so that nothing computed is lost), or the calibration
@@ -192,6 +192,18 @@ def cmd_export_vtk(a):
     return 0
 
 
+# ----------------------------------------------------------------------------- infer
+def cmd_infer(a):
+    from .api import pack, simulate
+    from .studies.infer import run_inference
+
+    s = run_inference(a.config, a.out, simulate=simulate, pack=pack)
+    print(f"{a.out}: posterior of {s['samples']} samples, ESS {s['ess']:.1f}; MAP "
+          + ", ".join(f"{k} {v:.4g}" for k, v in s["map"]["parameters"].items()) + "; "
+          + ", ".join(f"{k} {100 * t['error_map']:+.2f} %" for k, t in s["targets"].items()))
+    return 0
+
+
 # ----------------------------------------------------------------------------- calibrate
 def _bounds(items):
     """``NAME`` or ``NAME=LO:HI`` (--free) into ``{name: (lo, hi) or None}``."""
@@ -288,6 +300,10 @@ EXAMPLES = {
   jcfpm calibrate --packing p.h5 --curve lab.csv --curve-targets ucs --curve-post-peak 0.85 --tolerance curve=0.1 --out-dir cal
   jcfpm calibrate --packing p1.h5 --packing p2.h5 --target ucs=13.72e6 --target strain_at_peak=0.00197 --target uts=1.72e6 --out-dir cal2
     (uts: direct tension; every evaluation runs both tests on each packing, c and t move apart)""",
+    "infer": """examples:
+  jcfpm infer config/quick.yaml --out results/inference    # the quick profile's infer section (about 1 min)
+  jcfpm infer config/config.yaml                           # the thesis case: 4 x 24 samples x 3 seeds (hours)
+(the file alone: its infer section, params and specimen; re-running it keeps every finished file)""",
 }
 
 
@@ -424,6 +440,15 @@ def build_parser():
                    help="folder for summary.json, report.md, params.yaml, curves.csv, calibration.png")
     s.set_defaults(func=cmd_calibrate)
 
+    s = sub.add_parser("infer", help="the posterior of the free parameters given targets (Bayesian calibration)",
+                       formatter_class=_Help, epilog=EXAMPLES["infer"],
+                       description="Sequential Monte Carlo over the prior box of the config's infer section "
+                                   "(jcfpm.studies.infer, docs/calibration.md): iterations of samples, their runs, "
+                                   "the posterior of all samples (posterior.csv, summary.json, report.md, "
+                                   "corner.png, outputs.png).")
+    s.add_argument("config", metavar="CONFIG.yaml", help="workflow config with an infer section (read alone)")
+    s.add_argument("--out", default="results/inference", help="folder of the packings, runs and posterior")
+    s.set_defaults(func=cmd_infer)
     return p
 
 

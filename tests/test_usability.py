@@ -39,7 +39,7 @@ def test_version_and_python_m():
     assert r.returncode == 0 and "simulate" in r.stdout and "``" not in r.stdout
 
 
-@pytest.mark.parametrize("cmd", ["pack", "simulate", "inspect", "calibrate"])
+@pytest.mark.parametrize("cmd", ["pack", "simulate", "inspect", "calibrate", "infer"])  # export-vtk: no option with a fixed default (tests/reporting/test_xdmf.py)
 def test_every_subcommand_help_has_defaults_and_an_example(cmd, capsys):
     with pytest.raises(SystemExit) as e:
         cli.main([cmd, "--help"])

@@ -37,7 +37,7 @@ lookup from :func:`requests` and the report flags from :func:`captions`; a rule 
 ``input: study_files(config, "confinement")``; ``workflow/rules/studies.smk`` makes every other study of the
 ``studies`` section a target by its name, its runs (:func:`run_targets`).
 """
-from . import calibrate, confinement, design, failure_cases, poisson, premise, sensitivity, splitting, stability
+from . import calibrate, confinement, design, failure_cases, infer, poisson, premise, sensitivity, splitting, stability
 from .design import once, run_files, runs_of, study_runs
 
 #: the studies, by name (the name of the target ``snakemake NAME`` where a rule has it); the order is the
@@ -52,6 +52,7 @@ STUDIES = {
     "failure_cases": failure_cases,  # the thesis' three odd curve features (part of the stability target)
     "calibrate": calibrate,  # automatic calibration (calibrate section)
     "sensitivity": sensitivity,  # Morris screening (sensitivity section)
+    "infer": infer,  # Bayesian calibration: the posterior over the free parameters (infer section)
 }
 
 INTERFACE = ("run_requests", "inputs", "params", "outputs", "in_all", "captions", "SECTIONS")

@@ -35,6 +35,22 @@ definitions:
         minItems: 3
         maxItems: 3
         description: "box size lx, ly, lz [m] (shape: box); unset: the packing's, else the sphere extent"
+  infer_free:
+    type: object
+    additionalProperties: false
+    description: "a free parameter of the inference: its prior range and scale"
+    properties:
+      range: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "[lower, upper] in the parameter's unit"}
+      scale: {type: string, enum: [log, linear], description: "log: log-uniform prior (sampled in ln x), linear: uniform; required, no default"}
+    required: [range, scale]
+  infer_target:
+    type: object
+    additionalProperties: false
+    description: "a target of the inference"
+    properties:
+      value: {type: number, exclusiveMinimum: 0, description: "target value [the output's unit]"}
+      uncertainty: {type: number, minimum: 0, maximum: 1, description: "the lab's relative uncertainty u [1] (sigma^2 = s^2 / n_seeds + u^2)"}
+    required: [value, uncertainty]
   study:
     type: object
     additionalProperties: false
@@ -168,6 +184,54 @@ properties:
           seeds: {type: integer, minimum: 1, maximum: 20, default: 2, description: packings of the finer model}
         required: [radius]
     required: [packing]
+  infer:
+    type: object
+    additionalProperties: false
+    description: "Bayesian calibration (`snakemake -j2 infer`, jcfpm infer CONFIG.yaml, jcfpm.studies.infer; not part of `all`): the posterior over the free micro parameters given macroscopic targets, by sequential Monte Carlo (Sobol points of the prior, then draws of a weighted Gaussian KDE of the posterior so far, multiple-importance-sampling weights over all samples); results/inference/; without this section: none"
+    properties:
+      enabled: {type: boolean, default: true, description: run the inference}
+      packing: {$ref: "#/definitions/packing", default: {}, description: "the packings of every sample (one per seed, the same at every sample; the pack rule's)"}
+      seeds: {type: integer, minimum: 1, maximum: 20, default: 3, description: "packings per sample (outputs: their mean); 1 only if every target states an uncertainty > 0 (the seed scatter needs 2)"}
+      params: {type: object, default: {}, description: "parameter overrides for the inference's runs (names as in params), on top of params"}
+      free:
+        type: object
+        minProperties: 1
+        additionalProperties: false
+        description: "the free parameters and their prior: uniform in the sampling space on [lower, upper] (their unit); scale is required (log: log-uniform)"
+        properties:
+          young: {$ref: "#/definitions/infer_free", description: "particle Young's modulus E [Pa]"}
+          poisson: {$ref: "#/definitions/infer_free", description: "stiffness ratio nu = ks/kn [-]"}
+          tensile_strength: {$ref: "#/definitions/infer_free", description: "bond tensile strength t [Pa]"}
+          cohesion: {$ref: "#/definitions/infer_free", description: "bond cohesion c [Pa]"}
+          friction_deg: {$ref: "#/definitions/infer_free", description: "local friction angle phi_b [deg]"}
+          gamma: {$ref: "#/definitions/infer_free", description: "interaction range coefficient [-]"}
+      targets:
+        type: object
+        minProperties: 1
+        additionalProperties: false
+        description: "macroscopic targets: value [the output's unit] and the lab's relative uncertainty u [1] (required, may be 0: the noise is then the seed scatter alone); the tests each sample runs follow from them"
+        properties:
+          ucs: {$ref: "#/definitions/infer_target", description: "UCS [Pa] (uniaxial)"}
+          strain_at_peak: {$ref: "#/definitions/infer_target", description: "strain at the peak [-] (uniaxial)"}
+          young_modulus: {$ref: "#/definitions/infer_target", description: "secant modulus 10-50 % of the peak [Pa] (uniaxial)"}
+          poisson_ratio: {$ref: "#/definitions/infer_target", description: "specimen's Poisson's ratio [-] (uniaxial)"}
+          uts: {$ref: "#/definitions/infer_target", description: "direct tensile strength [Pa] (tension)"}
+          f_sp: {$ref: "#/definitions/infer_target", description: "splitting strength [Pa] (brazilian; a cylinder specimen)"}
+          k: {$ref: "#/definitions/infer_target", description: "confinement slope d sigma1 / d sigma3 [-] (confined at confining_pressures; least-squares slope of the peaks)"}
+          curve:
+            type: object
+            additionalProperties: false
+            description: "a lab curve: the misfit of the mean uniaxial curve (RMS / lab peak, jcfpm calibrate --curve), target 0"
+            properties:
+              file: {type: string, minLength: 1, description: "CSV with the units in its header (strain [-], stress [MPa], ...)"}
+              uncertainty: {type: number, minimum: 0, maximum: 1, description: "the misfit's stated uncertainty [1] (a fraction of the lab peak)"}
+              post_peak: {type: ["number", "null"], exclusiveMinimum: 0, exclusiveMaximum: 1, default: null, description: "misfit grid to where the lab stress has fallen to this fraction after the peak; null: to the peak"}
+            required: [file, uncertainty]
+      samples_per_iteration: {type: integer, minimum: 2, maximum: 10000, default: 24, description: "samples N of every iteration"}
+      iterations: {type: integer, minimum: 1, maximum: 100, default: 4, description: "iterations (0: the prior's Sobol points; each later one drawn from the posterior so far)"}
+      sampler_seed: {type: integer, minimum: 0, maximum: 2147483647, default: 1, description: "seed of the Sobol scrambling and of every proposal's draws (the inference is deterministic given it and the runs)"}
+      confining_pressures: {type: array, items: {type: number, minimum: 0, maximum: 1.0e+8}, minItems: 2, uniqueItems: true, description: "confined tests' sigma_3 [Pa] (only with the target k)"}
+    required: [free, targets]
   sensitivity:
     type: object
     additionalProperties: false
