@@ -302,6 +302,7 @@ ATTR_UNITS = {
     "ucs": "Pa", "uts": "Pa", "peak_stress": "Pa", "strain_at_peak": "1", "young_modulus": "Pa", "dt": "s",
     "wall_time_s": "s", "setup_time_s": "s", "jit_load_time_s": "s", "particle_steps_per_s": "s-1",
     "stress_area": "m2", "gauge_length": "m", "layer_speed": "m s-1", "kinetic_energy_initial": "J",
+    "rate_switch_step": "1", "rate_switch_strain": "1", "rate_ramp_end_step": "1",
     "strain_rate": "s-1", "n_particles": "1", "n_bonds_initial": "1", "coordination": "1", "steps": "1",
     "broken_tensile": "1", "broken_shear": "1", "packing_radius": "m", "packing_diameter": "m",
     "packing_height": "m", "packing_box_lx": "m", "packing_box_ly": "m", "packing_box_lz": "m",

@@ -221,7 +221,7 @@ class ConfinedCompression(PlatenTest):
     PEAK_LABEL = "sigma1 at peak"
     SENSE = 1.0
     DEFAULT_STRAIN_RATE = 0.5
-    PARAMS = {"confining_pressure": Param(0.0, float, "Pa",
+    PARAMS = {**PlatenTest.PARAMS, "confining_pressure": Param(0.0, float, "Pa",
                                           "lateral confining pressure of the confined scene (sigma_3)", 0.0, False,
                                           1e9, False)}
     EXTRA_HISTORY = PlatenTest.EXTRA_HISTORY + ("deviator", "confinement_applied", "lateral_stress_section")
@@ -265,8 +265,10 @@ class ConfinedCompression(PlatenTest):
             self.lateral.reference = self.lat_ref
 
     def before_chunk(self):
-        """Update the confining forces (and finish the hydrostatic phase) before each chunk of steps."""
+        """Update the confining forces (and finish the hydrostatic phase) before each chunk of steps; in the
+        axial phase the loading schedule (:meth:`PlatenTest.before_chunk`)."""
         if self.p == 0.0:
+            super().before_chunk()
             return
         sc = self.sc
         self.pos_prev[:] = sc.pos
@@ -275,13 +277,16 @@ class ConfinedCompression(PlatenTest):
             return
         if sc.fixed[self.bot_s[0], 2] == 0:
             self._start_axial()
+        else:
+            super().before_chunk()
         self._apply(1.0)
 
     def _start_axial(self):
         sc = self.sc
         self.h0 = float(self.gauge())
         z_ref = float(sc.pos[self.ref_bottom, 2]) if self.compat else float(sc.pos[self.bot_s, 2].mean())
-        self.v_half = self.strain_rate * self.h0 / 2.0
+        self.v_base = self.strain_rate * self.h0 / 2.0
+        self.v_half = self.v_base * self.fast_factor()
         sc.vel[:, 2] = self.v_half - 2.0 * self.v_half * (sc.pos[:, 2] - z_ref) / self.h0
         sc.vel[self.bot_s, 2] = self.v_half
         sc.vel[self.top_s, 2] = -self.v_half

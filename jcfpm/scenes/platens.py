@@ -35,6 +35,7 @@ import math
 import numpy as np
 from scipy.spatial import ConvexHull
 
+from ..core.paramtable import Param
 from .base import LoadTest
 from .measure import (FROM_EXTENT, FROM_PACKING, LATERAL_KEYS, STRESS_KEYS, CentralVolume, LateralGauge,
                       dilatancy_onset, love_weber, poisson_ratio, specimen_shape)
@@ -106,12 +107,35 @@ def nominal_area(pos, radius, attrs):
     return math.pi * d * d / 4.0, "cylinder D = %.6g m; shape from %s, D from %s" % (d, shape_from, size_from)
 
 
+#: the loading schedule's parameters (jcfpm.scenes.PARAMS): the layers' speed over the run
+SCHEDULE_PARAMS = {
+    "rate_schedule": Param("constant", str, "-",
+                           "loading schedule of the platen scenes: constant (the strain rate from the first "
+                           "step) or adaptive (rate_fast_factor times it until the first bond breaks, then "
+                           "down to it over rate_ramp_transits P-wave transits)",
+                           choices=("constant", "adaptive")),
+    "rate_fast_factor": Param(4.0, float, "-", "adaptive schedule: the elastic phase's strain rate over the "
+                              "scene's", 1.0, False, 50.0, False),
+    "rate_ramp_transits": Param(5.0, float, "-", "adaptive schedule: the slow-down from the fast to the scene's "
+                                "rate, in P-wave transit times of the gauge length", 0.0, False, 1000.0, False),
+}
+
+
 class PlatenTest(LoadTest):
-    """Two loaded layers driven apart or together along z (see the module docstring)."""
+    """Two loaded layers driven apart or together along z (see the module docstring).
+
+    Loading schedule (``rate_schedule``): ``constant`` drives the layers at the strain rate from the
+    first step; ``adaptive`` starts at ``rate_fast_factor`` times it (and the interior on that
+    profile), keeps it while no bond has broken (sampled every ``record_every`` steps), then lowers the
+    layers' speed linearly to the scene's over ``rate_ramp_transits`` P-wave transit times of the gauge
+    length (``h0 / (sqrt(E / rho) dt)`` steps each), after which the run is the constant one's.  The run
+    file records ``rate_switch_step``, ``rate_switch_strain`` and ``rate_ramp_end_step`` (-1: never)."""
 
     #: +1: the layers approach (compression); -1: they move apart (tension)
     SENSE = 1.0
-    SCENE_SCALARS = ("v_half", "ref_bottom", "ref_top")
+    PARAMS = SCHEDULE_PARAMS
+    SCENE_SCALARS = ("v_half", "ref_bottom", "ref_top", "v_base", "rate_switch_step", "rate_switch_strain",
+                     "rate_ramp_end_step")
     SCENE_ARRAYS = ("bottom_in", "top_in", "bot_s", "top_s")
     EXTRA_HISTORY = LATERAL_KEYS + STRESS_KEYS
     HISTORY_UNITS = {k: "Pa" for k in STRESS_KEYS}  # the strains are dimensionless
@@ -134,7 +158,10 @@ class PlatenTest(LoadTest):
         self.ref_top = int(self.inv[self.top_in[0]])
         self.h0 = float(self.gauge())
         z_ref = float(sc.pos[self.ref_bottom, 2]) if self.compat else float(sc.pos[self.bot_s, 2].mean())
-        self.v_half = self.strain_rate * self.h0 / 2.0
+        self.v_base = self.strain_rate * self.h0 / 2.0
+        self.rate_switch_step = self.rate_ramp_end_step = -1
+        self.rate_switch_strain = math.nan
+        self.v_half = self.v_base * self.fast_factor()
         s = self.SENSE
         # linear profile from +v_half at the bottom reference to -v_half at the top one (compression)
         sc.vel[:, 2] = s * (self.v_half - 2.0 * self.v_half * (sc.pos[:, 2] - z_ref) / self.h0)
@@ -143,6 +170,38 @@ class PlatenTest(LoadTest):
         sc.fixed[self.bot_s, 2] = 1
         sc.fixed[self.top_s, 2] = 1
         self.restore()
+
+    # ------------------------------------------------------------------ loading schedule
+    def fast_factor(self):
+        """The elastic phase's rate over the scene's: ``rate_fast_factor`` (adaptive), else 1."""
+        return float(self.params["rate_fast_factor"]) if self.params["rate_schedule"] == "adaptive" else 1.0
+
+    def transit_steps(self):
+        """Steps a P wave takes over the gauge length: ``h0 / (sqrt(E / rho) dt)``."""
+        return self.h0 / (math.sqrt(self.params["young"] / self.params["density"]) * self.sc.dt)
+
+    def before_chunk(self):
+        """The adaptive schedule: fast until the first rupture, then the ramp down to the scene's rate."""
+        if self.v_half == self.v_base:
+            return
+        sc, h = self.sc, self.hist
+        if self.rate_switch_step < 0:
+            if not h["step"] or h["broken_tensile"][-1] + h["broken_shear"][-1] == 0:
+                return
+            self.rate_switch_step, self.rate_switch_strain = int(sc.step), float(h["strain"][-1])
+            self.rate_ramp_end_step = int(sc.step + math.ceil(float(self.params["rate_ramp_transits"])
+                                                              * self.transit_steps()))
+        fast = self.fast_factor()
+        span = max(self.rate_ramp_end_step - self.rate_switch_step, 1)
+        done = min(1.0, (sc.step - self.rate_switch_step) / span)
+        self.v_half = self.v_base if done >= 1.0 else self.v_base * (fast - (fast - 1.0) * done)
+        self.drive_layers()
+
+    def drive_layers(self):
+        """Impose ``v_half`` on the loaded layers (toward each other in compression)."""
+        sc = self.sc
+        sc.vel[self.bot_s, 2] = self.SENSE * self.v_half
+        sc.vel[self.top_s, 2] = -self.SENSE * self.v_half
 
     def restore(self):
         """The lateral gauge and the central volume, from the initial positions (also after a resume)."""
@@ -182,7 +241,9 @@ class PlatenTest(LoadTest):
     def result_attrs(self):
         h = self.hist
         dil_stress, dil_frac = dilatancy_onset(h["volumetric_strain"], h["stress"])
-        return dict(layer_speed=self.v_half, n_bottom_layer=len(self.bot_s), n_top_layer=len(self.top_s),
+        return dict(layer_speed=self.v_base, n_bottom_layer=len(self.bot_s), n_top_layer=len(self.top_s),
+                    rate_switch_step=self.rate_switch_step, rate_switch_strain=self.rate_switch_strain,
+                    rate_ramp_end_step=self.rate_ramp_end_step,
                     poisson_ratio=poisson_ratio(h["strain"], h["lateral_strain"], h["stress"]),
                     poisson_ratio_full=poisson_ratio(h["strain"], h["lateral_strain_full"], h["stress"]),
                     dilatancy_stress=dil_stress, dilatancy_fraction=dil_frac,

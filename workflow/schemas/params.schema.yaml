@@ -141,6 +141,29 @@ properties:
     default: false
     description: 'Yade''s conventions where jcfpm differs: stress area (approxSectionArea),
       gauge length L0, and a bond broken in shear keeps the bond friction angle [-]'
+  rate_schedule:
+    type: string
+    enum:
+    - constant
+    - adaptive
+    default: constant
+    description: 'loading schedule of the platen scenes: constant (the strain rate
+      from the first step) or adaptive (rate_fast_factor times it until the first
+      bond breaks, then down to it over rate_ramp_transits P-wave transits) [-]'
+  rate_fast_factor:
+    type: number
+    minimum: 1.0
+    maximum: 50.0
+    default: 4.0
+    description: 'adaptive schedule: the elastic phase''s strain rate over the scene''s
+      [-]'
+  rate_ramp_transits:
+    type: number
+    minimum: 0.0
+    maximum: 1000.0
+    default: 5.0
+    description: 'adaptive schedule: the slow-down from the fast to the scene''s rate,
+      in P-wave transit times of the gauge length [-]'
   confining_pressure:
     type: number
     minimum: 0.0
