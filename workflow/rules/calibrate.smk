@@ -13,6 +13,7 @@ rule calibrate_case:
     output:
         summary="results/calibration/{case}/summary.json",
         curve="results/calibration/{case}/curves.csv",
+        curve_csvw="results/calibration/{case}/curves.csv-metadata.json",
         params="results/calibration/{case}/params.yaml",
         figure="results/calibration/{case}/calibration.png",
     conda:

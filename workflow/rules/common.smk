@@ -7,6 +7,7 @@ from snakemake.logging import logger
 from snakemake.utils import validate
 
 from jcfpm.studies import all_outputs, captions, requests, study_files  # all_outputs: the Snakefile's; study_files: targets'
+from jcfpm.reporting.tables import sidecar_path
 from jcfpm.studies.design import packing_path, specimen_arguments
 from jcfpm.studies.resources import (attempts_needed, cluster_settings, job_group, numba_cache_environment,
                                      packing_request, run_request)
@@ -27,9 +28,23 @@ wildcard_constraints:
     fuzz="[0-9.e+-]+",
 
 
+def with_sidecars(outputs):
+    """A rule's outputs (name -> file or files) and, under ``<name>_csvw``, the CSVW units sidecar
+    (jcfpm.reporting.tables.sidecar_path) of each CSV among them: written by the same job, so declared
+    with it (`snakemake --delete-all-output` removes both)."""
+    out = dict(outputs)
+    for k, v in outputs.items():
+        files = [v] if isinstance(v, str) else list(v)
+        cars = [str(sidecar_path(f)) for f in files if str(f).endswith(".csv")]
+        if cars:
+            out[f"{k}_csvw"] = cars[0] if isinstance(v, str) else cars
+    return out
+
+
 def reported(outputs):
-    """A rule's outputs (name -> file or files) with every file in CAPTIONS flagged for `snakemake --report`
-    (caption workflow/report/<caption>.rst, category); the others as they are."""
+    """A rule's outputs (name -> file or files, with their CSV sidecars: :func:`with_sidecars`) with every
+    file in CAPTIONS flagged for `snakemake --report` (caption workflow/report/<caption>.rst, category);
+    the others as they are."""
 
     def flag(f):
         if f not in CAPTIONS:
@@ -37,7 +52,7 @@ def reported(outputs):
         caption, category = CAPTIONS[f]
         return report(f, caption=f"../report/{caption}.rst", category=category)
 
-    return {k: flag(v) if isinstance(v, str) else [flag(f) for f in v] for k, v in outputs.items()}
+    return {k: flag(v) if isinstance(v, str) else [flag(f) for f in v] for k, v in with_sidecars(outputs).items()}
 
 
 # ----------------------------------------------------------------------------- the simulate and pack rules

@@ -20,7 +20,7 @@ rule report:
     input:
         **design.report_inputs(config),
     output:
-        **design.report_outputs(config),
+        **with_sidecars(design.report_outputs(config)),
     conda:
         "../envs/jcfpm.yaml"
     log:

@@ -14,6 +14,7 @@ checkpoint infer_propose:
         unpack(infer.propose_inputs(config)),
     output:
         samples="results/inference/iter~{iteration}/samples.csv",
+        samples_csvw="results/inference/iter~{iteration}/samples.csv-metadata.json",
         proposal="results/inference/iter~{iteration}/proposal.json",
     wildcard_constraints:
         iteration="[0-9]+",
@@ -67,6 +68,7 @@ rule infer_collect:
         curve=infer.curve_inputs(config),
     output:
         outputs="results/inference/iter~{iteration}/outputs.csv",
+        outputs_csvw="results/inference/iter~{iteration}/outputs.csv-metadata.json",
     wildcard_constraints:
         iteration="[0-9]+",
     conda:
