@@ -33,7 +33,7 @@ the 1.25 mm cylinder).
 
 Wall time of ``simulate`` on ``t`` threads and the request (minutes, rounded up)::
 
-    wall    = T_START + N * T_SETUP + N * steps * T_STEP / speedup(t),   speedup(t) = 1 + 0.93 (t - 1)
+    wall    = T_START + N * T_SETUP + N * steps * T_STEP / speedup(t),   speedup(t) = t / (1 + SERIAL (t - 1))
     runtime = max(RUNTIME_MIN, ceil(MARGIN * wall / 60)) * attempt
 
 Memory (MB, rounded up to 100 MB)::
@@ -72,8 +72,13 @@ Measurements behind the constants (this 2-core Xeon, one thread, README "Speed",
   peak at 1.6 M spheres; :func:`pack_request` asks for ``MARGIN * (T_START + 150 us * N)`` and
   ``MARGIN * (MEM_BASE + 0.5 kB * N)``.
 
-Threads and priority: runs of at least :data:`LARGE_SPHERES` expected spheres get
-:data:`LARGE_THREADS` threads (Snakemake caps ``threads`` at ``--cores``), the others one, and every
+Threads and priority: a run gets one thread per :data:`SPHERES_PER_THREAD` expected spheres (at least
+one: below 40 000 spheres one thread, 0.75 mm two, 0.5 mm nine, 0.25 mm eighty), and Snakemake caps
+``threads`` at ``--cores`` locally and at ``max-threads`` (16 in ``profiles/slurm``: a node) on a cluster;
+the run time is asked for the threads the job gets.  The speed-up model is Amdahl's law with the serial
+fraction :data:`SERIAL` measured on two threads (1.88x): it predicts 3.4x on 4, 5.5x on 8, 8.2x on 16
+and 10.7x on 32 threads; what limits it beyond two threads (the serial per-chunk work, the memory
+bandwidth the force kernel shares) has not been measured on more than two cores.  Every
 run's priority is its expected one-thread work in core-minutes, so the longest runs start first
 (longest-processing-time-first, which shortens the critical path of the study).
 """
@@ -87,7 +92,7 @@ PHI_CELL = {"random": 0.548, "relaxed": 0.548, "hexagonal": 0.7405, "rsa": 0.324
 T_STEP = 350e-9         # s per particle-step, one thread
 T_SETUP = 10e-6         # s per sphere, bond search and set-up
 T_START = 30.0          # s, interpreter, numba compilation (fresh cache), run file
-PARALLEL_EFFICIENCY = 0.93   # speedup(t) = 1 + 0.93 (t - 1): 1.93x on two threads
+SERIAL = 2.0 / 1.88 - 1.0   # Amdahl's serial fraction: two threads 1.88x one (results/threads.json)
 MEM_BASE = 200.0        # MB, interpreter + numpy + scipy + numba inside a Snakemake job
 MEM_PER_SPHERE = {"random": 1.75e-3, "hexagonal": 2.25e-3, "rsa": 1.75e-3}   # MB per sphere, peak
 PACK_T_SPHERE = 150e-6  # s per kept sphere (random: 85-105 us measured)
@@ -96,8 +101,8 @@ MARGIN = 1.5
 CHECKPOINT_LOSS_MIN = 5   # minutes of work a killed run loses at most (a checkpoint every 300 s of wall time)
 RUNTIME_MIN = 5         # minutes, the least a job asks for
 MEM_MIN = 1000          # MB, the least a job asks for
-LARGE_SPHERES = 40_000  # from this expected sphere count on, a run gets LARGE_THREADS threads
-LARGE_THREADS = 2
+SPHERES_PER_THREAD = 20_000  # a run's threads: one per this many expected spheres (two from 40 000 on, as measured
+                             # on two cores: 1.7-2.0x for the 0.5 and 0.75 mm runs, docs/performance.md)
 
 _CYLINDER = dict(shape="cylinder", diameter=0.05, height=0.1, box=None)
 
@@ -155,14 +160,20 @@ def run_steps(params, radius, fuzz=0.0, height=0.1):
 
 
 def simulate_threads(n_spheres):
-    """Threads of a run: :data:`LARGE_THREADS` from :data:`LARGE_SPHERES` expected spheres on, else 1."""
-    return LARGE_THREADS if n_spheres >= LARGE_SPHERES else 1
+    """Threads a run asks for: one per :data:`SPHERES_PER_THREAD` expected spheres, at least one (Snakemake
+    caps them at ``--cores`` or ``max-threads``)."""
+    return max(1, int(n_spheres) // SPHERES_PER_THREAD)
+
+
+def speedup(threads):
+    """Expected speed-up of ``threads`` threads over one: Amdahl's law, serial fraction :data:`SERIAL`."""
+    t = max(int(threads), 1)
+    return t / (1.0 + SERIAL * (t - 1))
 
 
 def simulate_wall_s(n_spheres, steps, threads=1):
     """Expected wall time [s] of one ``simulate`` job (module doc; no margin)."""
-    speedup = 1.0 + PARALLEL_EFFICIENCY * (max(int(threads), 1) - 1)
-    return T_START + n_spheres * T_SETUP + n_spheres * steps * T_STEP / speedup
+    return T_START + n_spheres * T_SETUP + n_spheres * steps * T_STEP / speedup(threads)
 
 
 def _minutes(seconds, attempt, max_runtime=None):
@@ -239,14 +250,17 @@ def packing_request(method, radius, fuzz=0.0, specimen=None, attempt=1, max_runt
 
 
 def request_table(radii=(0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3), methods=("random", "hexagonal"),
-                  params=None, specimen=None):
-    """Markdown table of what a run asks for at each packing size (README, docs/slurm.md)."""
+                  params=None, specimen=None, max_threads=16):
+    """Markdown table of what a run asks for at each packing size (README, docs/slurm.md), its threads
+    capped at ``max_threads`` (profiles/slurm's ``max-threads``)."""
     rows = ["| packing | radius | spheres (expected) | steps (at most) | threads | runtime [min] | mem_mb | "
             "retry 1: runtime / mem_mb |", "|---|---|---|---|---|---|---|---|"]
     for method in methods:
         for r in radii:
             run = dict(packing=dict(method=method, radius=r, fuzz=0.0), params=dict(params or {}))
-            q, q2 = run_request(run, specimen), run_request(run, specimen, attempt=2)
+            n = run_request(run, specimen)["threads"]
+            t = min(n, max_threads)
+            q, q2 = run_request(run, specimen, threads=t), run_request(run, specimen, attempt=2, threads=t)
             rows.append(f"| {method} | {r * 1e3:g} mm | {q['spheres']:,} | {q['steps']:,} | {q['threads']} | "
                         f"{q['runtime']:,} | {q['mem_mb']:,} | {q2['runtime']:,} / {q2['mem_mb']:,} |"
                         .replace(",", " "))

@@ -19,6 +19,8 @@ resources:                     # the most one sbatch job holds: a group runs as 
   - mem_mb=60000               # after them, and asks for the sum of the run times of the rounds
 set-resource-scopes:           # per sbatch job, not for the whole workflow (mem_mb is per job already)
   - cpus_per_task=local
+max-threads: 16                # a run asks for one thread per 20 000 spheres (jcfpm.studies.resources),
+                               # at most a node's cores: the 0.5 mm cylinder 9, the 0.25 mm one 16
 default-resources:             # jobs whose rule does not say (aggregation, tables, figures, reports)
   slurm_partition: "main"      # <-- your cluster's partition (sinfo -s)
   slurm_account: "myaccount"   # <-- your account (sacctmgr show assoc user=$USER); or drop the

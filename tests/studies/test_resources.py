@@ -36,7 +36,7 @@ def test_run_steps():
 def test_request_grows_with_size_and_attempt():
     small = R.run_request(dict(packing=dict(method="random", radius=1.25e-3, fuzz=0.0), params={}))
     big = R.run_request(dict(packing=dict(method="random", radius=0.5e-3, fuzz=0.0), params={}))
-    assert small["threads"] == 1 and big["threads"] == R.LARGE_THREADS
+    assert small["threads"] == 1 and big["threads"] == big["spheres"] // R.SPHERES_PER_THREAD == 9
     assert big["priority"] > small["priority"] > 0
     assert big["runtime"] > small["runtime"] >= R.RUNTIME_MIN
     assert isinstance(big["runtime"], int) and isinstance(big["mem_mb"], int) and big["mem_mb"] % 100 == 0
@@ -44,10 +44,10 @@ def test_request_grows_with_size_and_attempt():
     assert retry["runtime"] == 2 * big["runtime"] and retry["mem_mb"] > big["mem_mb"]
     one = R.run_request(dict(packing=dict(method="random", radius=0.5e-3, fuzz=0.0), params={}), threads=1)
     assert one["threads"] == 1 and one["runtime"] > big["runtime"]
-    # 0.25 mm: 1.6 M spheres need several GB; the runtime bound follows N * steps * T_STEP / 1.93
+    # 0.25 mm: 1.6 M spheres need several GB; the runtime bound follows N * steps * T_STEP / speedup(threads)
     huge = R.run_request(dict(packing=dict(method="random", radius=0.25e-3, fuzz=0.0), params={}))
     assert 4000 <= huge["mem_mb"] <= 8000
-    wall = R.simulate_wall_s(huge["spheres"], huge["steps"], 2)
+    wall = R.simulate_wall_s(huge["spheres"], huge["steps"], huge["threads"])
     assert huge["runtime"] == -(-R.MARGIN * wall // 60)
 
 
@@ -73,10 +73,10 @@ def test_confined_runs_ask_for_their_hydrostatic_phase():
 
 def test_runtime_capped_at_the_partition_limit_and_the_submissions_it_takes():
     run = dict(packing=dict(method="random", radius=0.25e-3, fuzz=0.0), params={})
-    free = R.run_request(run)
-    assert free["runtime"] > 1440  # the 0.25 mm cylinder: more than a day's request uncapped
+    free = R.run_request(run, threads=2)
+    assert free["runtime"] > 1440  # the 0.25 mm cylinder on two cores: more than a day's request uncapped
     for attempt in (1, 2, 3):
-        assert R.run_request(run, attempt=attempt, max_runtime=1440)["runtime"] == 1440
+        assert R.run_request(run, attempt=attempt, threads=2, max_runtime=1440)["runtime"] == 1440
     small = R.run_request(dict(packing=dict(method="random", radius=1.25e-3, fuzz=0.0), params={}), max_runtime=1440)
     assert small["runtime"] == R.run_request(dict(packing=dict(method="random", radius=1.25e-3, fuzz=0.0), params={}))["runtime"]
     # each capped submission does max_runtime - CHECKPOINT_LOSS_MIN of work
@@ -108,3 +108,13 @@ def test_numba_cache_folder_for_the_jobs(tmp_path, monkeypatch):
     mine = R.cluster_settings({"cluster": {"numba_cache_dir": "cache"}})
     assert R.numba_cache_environment(mine, False, {}) == {"NUMBA_CACHE_DIR": str(tmp_path / "cache")}
     assert R.numba_cache_environment(mine, True, {"NUMBA_CACHE_DIR": "/scratch/x"}) == {}  # the user's wins
+
+
+def test_threads_follow_the_size_and_the_speedup_model_the_two_thread_measurement():
+    assert [R.simulate_threads(n) for n in (1, 39_999, 40_000, 195_389)] == [1, 1, 2, 9]
+    assert R.speedup(1) == 1.0 and R.speedup(2) == pytest.approx(1.88)  # results/threads.json
+    s = [R.speedup(t) for t in (1, 2, 4, 8, 16, 32, 128)]
+    assert all(b > a for a, b in zip(s, s[1:])) and s[-1] < 1.0 / R.SERIAL  # Amdahl's bound
+    # a capped request (profiles/slurm max-threads 16) asks for the time of the threads it gets
+    run = dict(packing=dict(method="random", radius=0.25e-3, fuzz=0.0), params={})
+    assert R.run_request(run, threads=16)["runtime"] < R.run_request(run, threads=2)["runtime"]
