@@ -50,7 +50,7 @@ calibrate:                 # `snakemake -j2 calibrate` (not part of `all`): thes
   transfer:                # section 5.3, Fig. 5.8: a finer model calibrated to the calibrated 1.25 mm mean curve
     radius: 1.0e-3         # radius of the finer model [m]
     seeds: 2               # its packings (each run costs 2.5x a 1.25 mm run)
-infer:                     # `snakemake -j2 infer` (not part of `all`): the posterior of c, t, E, gamma given the experiment (jcfpm.studies.infer, docs/calibration.md)
+infer:                     # `snakemake -j2 infer` (not part of `all`): the posterior of c, t, E given the experiment, gamma 1.45 as in the thesis (jcfpm.studies.infer, docs/calibration.md)
   packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration study's packings
   seeds: 3                 # packings per sample (the same ones at every sample); their scatter enters the likelihood
   params: {record_every: 20}   # on top of `params`: samples every 20 steps
@@ -58,12 +58,11 @@ infer:                     # `snakemake -j2 infer` (not part of `all`): the post
     cohesion: {range: [3.0e+6, 30.0e+6], scale: log}          # bond cohesion c [Pa]
     tensile_strength: {range: [1.0e+6, 10.0e+6], scale: log}  # bond tensile strength t [Pa]
     young: {range: [8.0e+9, 40.0e+9], scale: log}             # particle Young's modulus E [Pa]
-    gamma: {range: [1.3, 1.6], scale: linear}                 # interaction range [-]
-  targets:                 # Pando & Flores (thesis ch. 5); the thesis states no lab modulus, so E is no target
-    ucs: {value: 13.7206e+6, uncertainty: 0.03}     # 1990 psi [Pa], ± 3 %
-    strain_at_peak: {value: 0.00197, uncertainty: 0.05}   # [-], ± 5 %
-  samples_per_iteration: 24   # N per iteration: 4 x 24 samples x 3 seeds = 288 runs of the 1.25 mm cylinder
-  iterations: 4            # 0: Sobol points of the prior; each later one drawn from the posterior so far
+  targets:                 # Pando & Flores (thesis ch. 5), one test: the thesis states no uncertainty (u 0: the noise is the packings' measured scatter) and no lab modulus (E is no target)
+    ucs: {value: 13.7206e+6, uncertainty: 0.0}        # 1990 psi [Pa]
+    strain_at_peak: {value: 0.00197, uncertainty: 0.0}   # [-]
+  samples_per_iteration: 24   # N per iteration: 6 x 24 samples x 3 seeds = 432 runs of the 1.25 mm cylinder, 54 min on 2 cores (docs/calibration.md)
+  iterations: 6            # 0: Sobol points of the prior; each later one drawn from the posterior so far
   sampler_seed: 1          # seed of the Sobol scrambling and of the proposals
 sensitivity:               # `snakemake -j2 sensitivity`: Morris screening (SALib) of six micro parameters, jcfpm.studies.sensitivity, docs/sensitivity.md
   in_all: false            # not part of `snakemake -j2`: 140 runs of the 1.25 mm cylinder, 12 117 s of runs (about 1 h 40 min on 2 cores; docs/sensitivity.md)

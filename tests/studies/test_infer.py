@@ -245,9 +245,10 @@ def test_the_shipped_configs_infer_sections():
     q, f = infer.settings(QUICK), infer.settings(FULL)
     assert len(q["free"]) >= 4 and q["iterations"] == 2 and 8 <= q["samples_per_iteration"] <= 12 and q["seeds"] <= 2
     assert q["specimen"]["shape"] == "box" and q["tests"] == {"uniaxial": {"scene": "uniaxial"}}
-    assert set(f["free"]) == {"cohesion", "tensile_strength", "young", "gamma"}
-    assert f["targets"]["ucs"] == {"value": 13.7206e6, "uncertainty": 0.03, "unit": "Pa"}
-    assert f["targets"]["strain_at_peak"]["uncertainty"] == 0.05 and "young_modulus" not in f["targets"]
+    assert set(f["free"]) == {"cohesion", "tensile_strength", "young"}  # gamma 1.45, the thesis'
+    # one lab test, no stated uncertainty: the noise is the packings' measured scatter (3 seeds)
+    assert f["targets"]["ucs"] == {"value": 13.7206e6, "uncertainty": 0.0, "unit": "Pa"}
+    assert f["targets"]["strain_at_peak"]["uncertainty"] == 0.0 and "young_modulus" not in f["targets"]
     assert f["packing"]["radius"] == 1.25e-3 and f["seeds"] == 3
     # the tests follow from the targets; the confined scene once per pressure
     t = infer.tests_of({"ucs": 0, "uts": 0, "k": 0}, [4e6, 0.0])
@@ -324,6 +325,10 @@ def test_quick_infer_target_writes_the_posterior(quick_infer):
     for f in ("corner", "outputs"):
         assert (res / f"{f}.png").stat().st_size > 5000 and (res / f"{f}.pdf").exists()
     assert "effective sample size" in (res / "report.md").read_text()
+    pin = s["pinning"]  # each target alone, and all of them: the joint posterior's ESS again
+    assert set(pin) == {"ucs", "young_modulus", "all"} and pin["all"]["ess"] == pytest.approx(s["ess"])
+    assert all(0.0 <= pin[k][p] <= 1.2 for k in pin for p in s["parameters"])
+    assert "pin which parameters" in (res / "report.md").read_text()
     # a finished inference is not re-run
     from conftest import run_snakemake
 
@@ -349,3 +354,23 @@ def test_jcfpm_infer_resumes_the_workflows_first_iteration_and_proposes_the_same
     assert (out / "iter~1" / "samples.csv").read_text() == (res / "iter~1" / "samples.csv").read_text()
     mine, theirs = (json.loads((d / "summary.json").read_text()) for d in (out, res))
     assert mine["ess"] == pytest.approx(theirs["ess"], rel=1e-9) and mine["map"] == theirs["map"]
+
+
+def test_pinning_finds_the_parameter_a_target_depends_on():
+    """A target that depends on the first parameter only pins it and leaves the second at its prior."""
+    import pandas as pd
+
+    from jcfpm.studies.infer import smc
+    from jcfpm.studies.infer.report import pinning
+
+    z = smc.sobol(512, 2, [3, 0])
+    y = 1.0 + 0.5 * z[:, 0]  # the output: target 1.25 met at z0 = 0.5
+    df = pd.DataFrame({"z_cohesion": z[:, 0], "z_young": z[:, 1], "ucs": y, "ucs_std": 0.0 * y, "ucs_seeds": 2.0})
+    s = {"free": {"cohesion": {}, "young": {}}, "seeds": 2,
+         "targets": {"ucs": {"value": 1.25, "uncertainty": 0.02}}}
+    pin = pinning(s, df, [{"kind": "prior"}], [len(df)])
+    assert set(pin) == {"ucs"}
+    # sigma 0.02 of 1.25 in y = 0.05 in z0: a 90 % interval of 2 x 1.645 x 0.05 = 0.16 of the cube, 0.18 of 0.9
+    assert pin["ucs"]["cohesion"] == pytest.approx(2 * 1.645 * 0.05 / 0.9, rel=0.15)
+    assert pin["ucs"]["young"] == pytest.approx(1.0, abs=0.05)
+    assert pin["ucs"]["ess"] > 50

@@ -106,6 +106,30 @@ def summarise(s, df, proposals, counts, post):
     }
 
 
+def pinning(s, df, proposals, counts):
+    """Which targets pin which parameters: for each target alone (and for all of them), each free
+    parameter's 90 % credible interval as a fraction of its prior's in the sampling space (1: the data
+    say nothing; 0.1: a tenth of the prior range is left), from the same samples reweighted with that
+    target's likelihood alone (no new run; the samples were drawn for the joint posterior, so a single
+    target's wider posterior is seen through fewer samples: its ESS is given).  ``{set: {"ess", name:
+    fraction}}``, ``set`` a target's name or ``"all"``."""
+    from .outputs import history_arrays
+
+    mean, std, n_valid, z = history_arrays(s, df)
+    sets = {name: {name: t} for name, t in s["targets"].items()}
+    if len(sets) > 1:
+        sets["all"] = dict(s["targets"])
+    out = {}
+    for key, targets in sets.items():
+        post = smc.weigh(targets, s["seeds"], mean, std, n_valid, z, proposals, counts)
+        row = {"ess": post["ess"]}
+        for j, name in enumerate(s["free"]):
+            lo, hi = smc.weighted_quantile(z[:, j], post["weights"], [0.05, 0.95])
+            row[name] = float(hi - lo) / 0.9  # a uniform prior's 90 % interval spans 0.9 of the cube
+        out[key] = row
+    return out
+
+
 def _fmt(name, v):
     return "—" if v is None or not math.isfinite(v) else f"{shown(name, v):.4g}"
 
@@ -130,6 +154,15 @@ def report_text(summary):
                      f"{_fmt(name, t['posterior_mean'])} ({100 * t['error_mean']:+.2f} %) | {_fmt(name, t['map'])} "
                      f"({100 * t['error_map']:+.2f} %) | {_fmt(name, t['interval_90'][0])}-"
                      f"{_fmt(name, t['interval_90'][1])} |")
+    if s.get("pinning"):
+        names = [k for k in s["parameters"]]
+        lines += ["", "Which targets pin which parameters: each parameter's 90 % interval as a fraction of its prior's "
+                  "(sampling space; 1: not constrained), the same samples reweighted with one target at a time:", "",
+                  "| targets | " + " | ".join(label(n) for n in names) + " | ESS |",
+                  "|---|" + "---|" * (len(names) + 1)]
+        for key, row in s["pinning"].items():
+            lines.append(f"| {label(key) if key in SHOWN else key} | " + " | ".join(f"{row[n]:.2f}" for n in names)
+                         + f" | {row['ess']:.1f} |")
     lines += ["", f"Noise model: {s['noise_model']['formula']}; n_seeds = {s['noise_model']['n_seeds']}.", "",
               "| iteration | proposal | samples | draws | mass in the box | posterior weight |", "|---|---|---|---|---|---|"]
     for i in s["iterations"]:
@@ -258,6 +291,7 @@ def infer_report(s, root, iterations, posterior_csv, summary_json, report_md, co
     write_table(table, posterior_csv, title="inference posterior: every sample with its weight",
                 units=units_of(s))
     summary = summarise(s, df, proposals, counts, post)
+    summary["pinning"] = pinning(s, df, proposals, counts)
     write_json(summary_json, json_safe(summary))
     with atomic_path(Path(report_md)) as tmp:
         Path(tmp).write_text(report_text(summary))
