@@ -17,6 +17,7 @@ params:                    # simulation parameters of every run (names as in `jc
   damping: 0.4             # Cundall local damping [-] (thesis 4.4.2); a model parameter: 0.2-0.6 moves the UCS -7.0 to +7.6 % (stability study)
   dt_safety: 0.8           # time step / P-wave time step [-] (Yade scripts); stability study: UCS -0.7 % against dt 0.1 (3 seeds), 1.5x below the first divergence (hexagonal at 1.2)
   strain_rate: null        # strain rate [1/s]; null: the scene's (uniaxial 0.5 = 0.05 mm/ms, thesis 4.4.2; stability study: UCS +1.0 % against 0.05 /s, 3 seeds; tension 0.05)
+  rate_schedule: constant  # constant or adaptive (fast until the first rupture): adaptive moves compression's UCS by up to 2.9 % and its strain at peak by up to 7 % (docs/performance.md), so not here
   stop_fraction: 0.5       # stop once the stress is below this fraction of the peak [-]
   max_strain: 0.01         # stop at this strain [-]
   max_steps: 2000000       # stop after this many steps
