@@ -34,10 +34,12 @@ CASES = {
     "hexagonal": ("hexagonal", 0.0, {"gamma": 1.45}),
     "fuzz0.4": ("random", 0.4, {"gamma": 1.45}),
     "tension": ("random", 0.0, {"gamma": 1.45, "scene": "tension"}),
+    "tension_g1.2": ("random", 0.0, {"gamma": 1.2, "scene": "tension"}),
+    "tension_g1.5": ("random", 0.0, {"gamma": 1.5, "scene": "tension"}),
     "confined_2MPa": ("random", 0.0, {"gamma": 1.45, "scene": "confined", "confining_pressure": 2.0e6}),
 }
 #: cases run on every seed (the others on seed 1 only)
-SEEDED = ("random_g1.2", "random_g1.3", "random_g1.45", "random_g1.5")
+SEEDED = ("random_g1.2", "random_g1.3", "random_g1.45", "random_g1.5", "tension_g1.2", "tension_g1.5")
 
 
 def packing(folder, method, fuzz, seed, radius=1.25e-3):
