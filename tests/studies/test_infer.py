@@ -224,6 +224,8 @@ def _quick(**over):
     ({"seeds": 1, "targets__ucs__uncertainty": 0.0}, r"needs at least 2 seeds"),
     ({"samples": 5}, r"infer.samples: unknown key; allowed: enabled, packing"),
     ({"packing__radius": -1.0}, r"infer.packing"),
+    ({"temper_ess": 1.5}, r"infer.temper_ess = 1.5: must be a number in \(0, 1\]"),
+    ({"temper_ess": 0}, r"infer.temper_ess = 0: must be a number in \(0, 1\]"),
 ])
 def test_bad_infer_sections_are_refused_with_the_key_named(over, message):
     with pytest.raises(InputError, match=message):
@@ -374,3 +376,23 @@ def test_pinning_finds_the_parameter_a_target_depends_on():
     assert pin["ucs"]["cohesion"] == pytest.approx(2 * 1.645 * 0.05 / 0.9, rel=0.15)
     assert pin["ucs"]["young"] == pytest.approx(1.0, abs=0.05)
     assert pin["ucs"]["ess"] > 50
+
+
+def test_tempered_weights_keep_the_asked_ess_and_leave_a_broad_posterior_alone():
+    from jcfpm.studies.infer import smc
+
+    z = smc.sobol(256, 2, [5, 0])
+    log_q = np.zeros(len(z))  # the prior's samples
+    sharp = -0.5 * ((z[:, 0] - 0.5) / 0.01) ** 2  # a likelihood far narrower than the sample spacing
+    w1 = smc.mis_weights(sharp, log_q)
+    assert smc.ess(w1) < 10
+    w, beta = smc.tempered_weights(sharp, log_q, 0.3 * len(z))
+    assert 0.0 < beta < 1.0 and smc.ess(w) == pytest.approx(0.3 * len(z), rel=0.02)
+    assert np.argmax(w) == np.argmax(w1)  # the same order: a flattened posterior, not another one
+    broad = -0.5 * ((z[:, 0] - 0.5) / 2.0) ** 2
+    w, beta = smc.tempered_weights(broad, log_q, 0.3 * len(z))
+    assert beta == 1.0 and np.array_equal(w, smc.mis_weights(broad, log_q))
+    # a sample without an output keeps weight 0 at any beta
+    missing = np.where(np.arange(len(z)) == 3, -np.inf, sharp)
+    w, _ = smc.tempered_weights(missing, log_q, 0.3 * len(z))
+    assert w[3] == 0.0

@@ -33,7 +33,7 @@ from ..design import PACKING_KEYS, check_packing_entry, config_section, fmt, spe
 
 SECTION = "infer"
 SECTION_KEYS = ("enabled", "packing", "seeds", "params", "free", "targets", "samples_per_iteration", "iterations",
-                "sampler_seed", "confining_pressures")
+                "sampler_seed", "confining_pressures", "temper_ess")
 #: the micro parameters that may be free (jcfpm.params names)
 FREE = ("young", "poisson", "tensile_strength", "cohesion", "friction_deg", "gamma")
 SCALES = ("linear", "log")
@@ -56,6 +56,17 @@ TEST_SCENES = {"uniaxial": "uniaxial", "tension": "tension", "brazilian": "brazi
 LIMITS = {"seeds": (1, 20), "samples_per_iteration": (2, 10000), "iterations": (1, 100), "sampler_seed": (0, 2 ** 31 - 1)}
 DEFAULTS = {"seeds": 3, "samples_per_iteration": 24, "iterations": 4, "sampler_seed": 1}
 MAX_UNCERTAINTY = 1.0
+
+
+def _temper_ess(sec):
+    """``temper_ess``: None (the proposals follow the posterior itself) or a fraction in (0, 1]."""
+    v = sec.get("temper_ess")
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < float(v) <= 1.0:
+        raise InputError(f"{SECTION}.temper_ess = {v!r}: must be a number in (0, 1] (the effective sample size the "
+                         "proposal's tempered weights keep, as a fraction of the samples so far) or null (off)")
+    return float(v)
 
 
 def _integer(sec, key):
@@ -216,7 +227,7 @@ def settings(config):
     return {"packing": {"method": pk["method"], "radius": float(pk["radius"]), "fuzz": float(pk["fuzz"])},
             "specimen": spec, "seeds": seeds, "params": params, "free": free, "targets": targets, "tests": tests,
             "samples_per_iteration": _integer(sec, "samples_per_iteration"), "iterations": _integer(sec, "iterations"),
-            "sampler_seed": _integer(sec, "sampler_seed"),
+            "sampler_seed": _integer(sec, "sampler_seed"), "temper_ess": _temper_ess(sec),
             "confining_pressures": None if cp is None else [float(p) for p in cp]}
 
 

@@ -215,6 +215,28 @@ def mis_weights(log_like, log_q_mix, log_prior=None):
     return np.exp(lw - logsumexp(lw))
 
 
+def tempered_weights(log_like, log_q_mix, ess_target):
+    """Weights for fitting a proposal: ``w ∝ L^β / q_mix`` with the largest ``β`` in (0, 1] whose ESS is at
+    least ``ess_target`` (a count), found by bisection (β = 1, the posterior's own weights, when those
+    already keep it).  Tempering keeps a proposal as wide as a third (say) of the samples rather than the
+    two or three a sharp likelihood leaves, so that the next iteration explores along a ridge instead of
+    piling onto its first-found part (GrainLearning adapts its σ to an ESS target for the same reason).
+    The posterior itself always uses β = 1 (:func:`mis_weights`).  Returns ``(weights, beta)``."""
+    log_like = np.asarray(log_like, float)
+    w1 = mis_weights(log_like, log_q_mix)
+    if ess(w1) >= ess_target:
+        return w1, 1.0
+    lo, hi = 0.0, 1.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if ess(mis_weights(np.where(np.isfinite(log_like), mid * log_like, -np.inf), log_q_mix)) >= ess_target:
+            lo = mid
+        else:
+            hi = mid
+    beta = lo
+    return mis_weights(np.where(np.isfinite(log_like), beta * log_like, -np.inf), log_q_mix), float(beta)
+
+
 def ess(weights):
     """Effective sample size 1 / Σ w² of normalised weights."""
     w = np.asarray(weights, float)

@@ -38,11 +38,14 @@ def propose_iteration(s, root, t, samples_csv=None, proposal_json=None):
     else:
         df, _, _, post = posterior_of(s, root, list(range(t)))
         z_so_far = history_arrays(s, df)[3]
+        weights, beta = post["weights"], 1.0
+        if s.get("temper_ess"):  # the proposal fitted to L^beta (smc.tempered_weights), the posterior to L
+            weights, beta = smc.tempered_weights(post["log_likelihood"], post["log_q_mix"], s["temper_ess"] * len(df))
         try:
-            z, prop, info = smc.propose(t, n, box.dim, seed, z_so_far, post["weights"])
+            z, prop, info = smc.propose(t, n, box.dim, seed, z_so_far, weights)
         except ValueError as e:
             raise InputError(f"infer iteration {t}: {e}") from None
-        info.update(fitted_to={"samples": len(df), "ess": post["ess"],
+        info.update(fitted_to={"samples": len(df), "ess": post["ess"], "beta": beta, "ess_fitted": smc.ess(weights),
                                "noise": {k: v["sigma"] for k, v in post["noise"].items()}})
     samples_csv = Path(samples_csv) if samples_csv else samples_path(root, t)
     write_samples(samples_csv, s, t, z, box)
