@@ -357,6 +357,14 @@ def _table(arrays, units, names, columns, index):
     n = len(next(iter(data.values()))) if data else 0
     for c in columns:
         data.setdefault(c, np.zeros(n, dtype=object if c == "mode_name" else float) if n == 0 else np.full(n, np.nan))
+    # the declared columns' units also where the group has no rows: their own, or their vector's
+    for k, parts in _SPLIT.items():
+        for c in parts:
+            if k in units and c in columns:
+                cu.setdefault(c, units[k])
+    for c in columns:
+        if c in units:
+            cu.setdefault(c, units[c])
     df = pd.DataFrame(data, columns=list(columns) + [c for c in data if c not in columns])
     df.index.name = index
     return df, cu, cn
@@ -413,11 +421,6 @@ def load_cracks(run_path):
     if len(df):
         df["mode_name"] = [MODE_NAMES.get(int(m), str(m)) for m in df["mode"]]
     cn["mode_name"] = "failure mode (tensile, shear)"
-    cu = {**{c: units[c] for c in CRACK_COLUMNS if c in units}, **cu}
-    for c in ("position_x", "position_y", "position_z"):
-        cu.setdefault(c, units["position"])
-    for c in ("normal_x", "normal_y", "normal_z", "sphere_a", "sphere_b"):
-        cu.setdefault(c, "1")
     return _finish(df, cu, cn, {}, run_path)
 
 
@@ -452,9 +455,6 @@ def load_events(run_path):
     arrays, units, names, attrs = _run_group(run_path, "events")
     units = {**EVENT_UNITS, **units}
     df, cu, cn = _table(arrays, units, names, EVENT_COLUMNS, "event")
-    cu = {**{c: units[c] for c in EVENT_COLUMNS if c in units}, **cu}
-    for c in ("position_x", "position_y", "position_z"):
-        cu.setdefault(c, units["position"])
     return _finish(df, cu, cn, attrs, run_path)
 
 

@@ -128,14 +128,11 @@ def pressure_table(df):
 
 
 #: descriptions, and the units of the columns without a unit suffix, of :func:`pressure_table` (its CSV:
-#: jcfpm.reporting.tables.write_table)
+#: jcfpm.reporting.tables.write_table; the dilatancy columns: its COLUMN_UNITS)
 TABLE_UNITS = {"sigma3": ("Pa", "confining pressure σ3"),
                "sigma1": ("Pa", "axial stress σ1 at the peak, mean over the runs that passed it"),
                "deviator": ("Pa", "deviator σ1 − σ3 at the peak"),
                "passed_peak": ("1", "runs that passed their peak"),
-               "dilatancy_fraction": ("1", "axial stress at the dilatancy onset over the peak (mean)"),
-               "dilatancy_fraction_std": ("1", "sample standard deviation of the dilatancy onset over the peak"),
-               "dilatancy_runs": ("1", "runs whose volume reversed before the peak"),
                "lateral_interior_ratio": ("1", "interior lateral stress over the confining pressure"),
                "lateral_section_ratio": ("1", "lateral stress on the mid-height section over the confining pressure"),
                "slope_from_previous": ("1", "d σ1 / d σ3 from the previous pressure (of the means)")}

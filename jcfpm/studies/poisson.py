@@ -88,16 +88,13 @@ def nu_table(df):
 
 
 #: descriptions, and the units of the columns without a unit suffix, of :func:`nu_table` (its CSV:
-#: jcfpm.reporting.tables.write_table)
+#: jcfpm.reporting.tables.write_table; the dilatancy columns: its COLUMN_UNITS)
 TABLE_UNITS = {"particle_nu": ("1", "particle ν = ks/kn (the parameter poisson)"),
                "specimen_nu": ("1", "specimen's Poisson's ratio, mid-height gauge, 10 % to 50 % of the peak (mean)"),
                "specimen_nu_std": ("1", "sample standard deviation of the specimen's ν"),
                "specimen_nu_full": ("1", "specimen's Poisson's ratio, whole-height gauge (mean)"),
                "voigt_nu": ("1", "uniform-strain estimate (1 − α) / (4 + α), α the particle ν"),
-               "specimen_over_voigt": ("1", "specimen ν over the uniform-strain estimate"),
-               "dilatancy_fraction": ("1", "axial stress at the dilatancy onset over the peak (mean)"),
-               "dilatancy_fraction_std": ("1", "sample standard deviation of the dilatancy onset over the peak"),
-               "dilatancy_runs": ("1", "runs whose volume reversed before the peak")}
+               "specimen_over_voigt": ("1", "specimen ν over the uniform-strain estimate")}
 
 
 def mapping(df):
