@@ -288,8 +288,7 @@ class ConfinedCompression(PlatenTest):
         self.v_base = self.strain_rate * self.h0 / 2.0
         self.v_half = self.v_base * self.fast_factor()
         sc.vel[:, 2] = self.v_half - 2.0 * self.v_half * (sc.pos[:, 2] - z_ref) / self.h0
-        sc.vel[self.bot_s, 2] = self.v_half
-        sc.vel[self.top_s, 2] = -self.v_half
+        self.drive_layers()
         sc.fixed[self.bot_s, 2] = 1
         sc.fixed[self.top_s, 2] = 1
         self.lateral.rebase(sc.pos)

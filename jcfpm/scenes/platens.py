@@ -165,8 +165,7 @@ class PlatenTest(LoadTest):
         s = self.SENSE
         # linear profile from +v_half at the bottom reference to -v_half at the top one (compression)
         sc.vel[:, 2] = s * (self.v_half - 2.0 * self.v_half * (sc.pos[:, 2] - z_ref) / self.h0)
-        sc.vel[self.bot_s, 2] = s * self.v_half
-        sc.vel[self.top_s, 2] = -s * self.v_half
+        self.drive_layers()
         sc.fixed[self.bot_s, 2] = 1
         sc.fixed[self.top_s, 2] = 1
         self.restore()
