@@ -396,3 +396,17 @@ def test_tempered_weights_keep_the_asked_ess_and_leave_a_broad_posterior_alone()
     missing = np.where(np.arange(len(z)) == 3, -np.inf, sharp)
     w, _ = smc.tempered_weights(missing, log_q, 0.3 * len(z))
     assert w[3] == 0.0
+
+
+def test_every_key_a_proposal_reads_reaches_the_workflows_proposal_step():
+    """The workflow hands infer_propose only the keys of STEP_KEYS: a key that propose_iteration reads but
+    the step does not get would be silently off there (and a change of it would not rerun the step)."""
+    from jcfpm.studies.infer import workflow as wf
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    cfg["infer"]["temper_ess"] = 0.3
+    later = wf.propose_settings(cfg)(type("W", (), {"iteration": "2"})())
+    assert later["temper_ess"] == 0.3
+    first = wf.propose_settings(cfg)(type("W", (), {"iteration": "0"})())
+    assert "temper_ess" not in first  # iteration 0 is the prior's Sobol points: tempering does not enter
+    del cfg["infer"]["temper_ess"]  # off: the step's settings are those of before tempering existed (nothing reruns)
+    assert "temper_ess" not in wf.propose_settings(cfg)(type("W", (), {"iteration": "2"})())

@@ -88,7 +88,7 @@ def propose_inputs(config):
 #: the keys of the settings each job reads (what its ``params`` hold: a change elsewhere, e.g. more ``iterations``,
 #: re-runs none of the finished jobs)
 STEP_KEYS = {"propose_prior": ("free", "samples_per_iteration", "sampler_seed"),
-             "propose": ("free", "targets", "seeds", "samples_per_iteration", "sampler_seed"),
+             "propose": ("free", "targets", "seeds", "samples_per_iteration", "sampler_seed", "temper_ess"),
              "collect": ("free", "targets", "tests", "seeds")}
 
 
@@ -101,7 +101,10 @@ def propose_settings(config):
     (iteration 0: the box, the count and the seed; later ones the targets and seeds too)."""
     def settings_of(wildcards):
         step = "propose_prior" if int(wildcards.iteration) == 0 else "propose"
-        return _subset(settings(config), STEP_KEYS[step])
+        sub = _subset(settings(config), STEP_KEYS[step])
+        if sub.get("temper_ess", 0) is None:  # off: not a key, so that an inference made before it existed is current
+            del sub["temper_ess"]
+        return sub
 
     return settings_of
 
