@@ -231,3 +231,31 @@ def test_bad_own_packing_stops_the_workflow_before_any_job(tmp_path, packing, me
     assert r.returncode != 0
     assert message in r.stdout + r.stderr, (r.stdout + r.stderr)[-3000:]
     assert not (tmp_path / "results").exists()
+
+
+def test_the_config_schema_takes_every_registered_packing_method():
+    """Every `method` enum of the workflow's schema is the registry's list: a method the command line and
+    the studies take is not refused by the schema (nor one refused by the code let through)."""
+    import yaml
+    from conftest import ROOT
+    from jcfpm.specimen import METHODS
+
+    enums = []
+
+    def walk(node, key=""):
+        if isinstance(node, dict):
+            if key in ("method", "methods") and ("enum" in node or "enum" in node.get("items", {})):
+                enums.append(node.get("enum", node.get("items", {}).get("enum")))
+            for k, v in node.items():
+                walk(v, k)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v, key)
+
+    walk(yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text()))
+    assert len(enums) >= 4
+    for e in enums:
+        assert sorted(e) == sorted(METHODS), e
+    # and the cluster requests know every method (a study of a method they lack would fail at planning)
+    from jcfpm.studies.resources import MEM_PER_SPHERE, PHI_CELL
+    assert set(PHI_CELL) == set(METHODS) and set(MEM_PER_SPHERE) == set(METHODS)

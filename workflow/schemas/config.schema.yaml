@@ -13,7 +13,7 @@ definitions:
     additionalProperties: false
     description: base packing of a study
     properties:
-      method: {type: string, enum: [random, hexagonal, rsa], default: random, description: packing generator}
+      method: {type: string, enum: [random, relaxed, hexagonal, rsa], default: random, description: packing generator}
       radius: {$ref: "#/definitions/radius", default: 0.00125}
       fuzz: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.0, description: "relative radius spread R (1 ± fuzz) [-]"}
   study_packing:
@@ -21,7 +21,7 @@ definitions:
     additionalProperties: false
     description: "a study's packings: generated (method, radius, fuzz; the specimen section's shape and size), or its own files (file or folder, with shape and size: jcfpm.studies.design.own_packings); the generator keys have no schema default here so that an own packing gets none (unset: random, 0.00125 m, 0)"
     properties:
-      method: {type: string, enum: [random, hexagonal, rsa], description: "packing generator (unset: random)"}
+      method: {type: string, enum: [random, relaxed, hexagonal, rsa], description: "packing generator (unset: random)"}
       radius: {$ref: "#/definitions/radius", description: "sphere radius [m] (unset: 0.00125)"}
       fuzz: {type: number, minimum: 0, exclusiveMaximum: 1, description: "relative radius spread R (1 ± fuzz) [-] (unset: 0)"}
       file: {type: string, minLength: 1, description: "the study's own packing file (jcfpm HDF5 or Yade text x y z r [clumpId]), relative to the working folder: one run per variant (seed 1); not with method, radius, fuzz"}
@@ -269,7 +269,7 @@ properties:
     additionalProperties: false
     description: packings generated for Tables 4.2 / 5.2 and Fig. 4.1 / 5.19 (counted, not simulated)
     properties:
-      methods: {type: array, items: {type: string, enum: [random, hexagonal, rsa]}, default: [random, hexagonal], description: generators}
+      methods: {type: array, items: {type: string, enum: [random, relaxed, hexagonal, rsa]}, default: [random, hexagonal], description: generators}
       radii: {type: array, items: {$ref: "#/definitions/radius"}, default: [], description: "radii [m]"}
       seeds: {type: integer, minimum: 1, maximum: 100, default: 1, description: "seeds per random packing (Table 4.2 gives their mean and range)"}
       slices: {type: boolean, default: true, description: "draw a mid-plane slice of every packing (Fig. 5.11-5.18, 5.21-5.23)"}
@@ -311,7 +311,7 @@ properties:
           dt_safety: {type: array, items: {$ref: "params.schema.yaml#/properties/dt_safety"}, default: [], description: "time-step factors [-] (x axis)"}
           gamma: {type: array, items: {$ref: "params.schema.yaml#/properties/gamma"}, default: [], description: "interaction range [-] (y axis of the gamma map; empty: no map)"}
           fuzz: {type: array, items: {$ref: "#/definitions/packing/properties/fuzz"}, default: [], description: "radius spread [-] (y axis of the fuzz map; empty: no map)"}
-          method: {type: array, items: {type: string, enum: [random, hexagonal, rsa]}, default: [], description: "packing generators (y axis of the packing map: bonds per sphere; empty: no map)"}
+          method: {type: array, items: {type: string, enum: [random, relaxed, hexagonal, rsa]}, default: [], description: "packing generators (y axis of the packing map: bonds per sphere; empty: no map)"}
       seed_check:
         type: object
         additionalProperties: false
