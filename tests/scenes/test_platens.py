@@ -70,6 +70,42 @@ def test_small_specimen_curve_lies_on_yade(small):
     assert len({len(v) for v in h.values()}) == 1
 
 
+def test_polydisperse_specimen_breaks_the_same_bonds_at_the_same_steps_as_yade():
+    """Unequal radii (Yade's randomDensePack, rRelFuzz 0.4: radii 0.6-1.4 mm), Yade's scene recorded every 10
+    steps: every rule that unequal radii exercise (bond area pi min(Ra, Rb)^2, kn and ks of two radii, the
+    loaded layers' 2.2 R, the stress area, the time step of the smallest sphere) enters the crack sequence, so
+    the same physics breaks the first bonds at the same steps.  Measured: the first 21 cracks at exactly
+    Yade's steps (the first difference at step 4 640), the counts within 2 of Yade's to step 5 310 (60
+    cracks), then a drift as round-off picks between nearly critical bonds (200 cracks at the same step,
+    500 at 8 350 against Yade's 8 220)."""
+    from conftest import read_reference, REFERENCE
+    pos, rad, attrs = read_reference("pack_small_fuzz0.4_r1.0mm.txt")
+    ref = json.load(open(REFERENCE / "uniax_small_fuzz0.4_r1.0mm_g1.45.json"))
+    assert rad.max() / rad.min() > 2.0  # really poly-disperse
+    res = run_uniaxial(pos, rad, validate_params(dict(yade_compat=True, threads=1, record_every=10,
+                                                      max_strain=4.6e-4)), attrs)
+    at, h = res["attrs"], res["history"]
+    assert at["n_bonds_initial"] == ref["bonds_initial"]
+    assert at["dt"] == pytest.approx(ref["dt"], rel=1e-12)
+    assert at["stress_area"] == pytest.approx(ref["area_m2"], rel=1e-12)
+    assert at["gauge_length"] == pytest.approx(ref["L0_m"], rel=1e-12)
+    y = {k: np.asarray(v) for k, v in ref["history"].items()}
+    steps = np.asarray(h["step"])
+    rows = np.searchsorted(y["iter"], steps)
+    ok = (rows < len(y["iter"])) & (y["iter"][np.minimum(rows, len(y["iter"]) - 1)] == steps)
+    assert ok.sum() > 400  # the common samples, every 10 steps to strain 4.6e-4 (about 5 100 steps)
+    rows, steps = rows[ok], steps[ok]
+    ours = (np.asarray(h["broken_tensile"]) + np.asarray(h["broken_shear"]))[ok]
+    yade = (y["tensile_cracks"] + y["shear_cracks"])[rows]
+    first = yade <= 20
+    assert yade[-1] > 30 and first.sum() > 100
+    assert np.array_equal(ours[first], yade[first])  # the first 20 cracks at the same steps
+    assert np.max(np.abs(ours - yade)) <= 2
+    # before the first crack the same stress to round-off (measured 1.1e-6 of Yade's UCS)
+    elastic = yade == 0
+    assert np.max(np.abs(np.asarray(h["stress"])[ok][elastic] - y["stress"][rows][elastic])) < 1e-5 * ref["ucs_Pa"]
+
+
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
 def test_result_is_bitwise_independent_of_thread_count(small):
     pos, rad, attrs, _ = small
