@@ -189,6 +189,16 @@ def test_the_summary_reports_map_intervals_and_errors_from_the_weights():
     assert out["targets"]["ucs"]["interval_90"] == pytest.approx(smc.weighted_quantile(df.ucs[:3], w[:3], [0.05, 0.95]))
     assert out["parameters"]["cohesion"]["interval_90"][0] >= 1e6 and out["samples_with_outputs"] == 3
     assert out["noise_model"]["targets"]["ucs"]["seed_scatter"] == 0.05 and out["runs"] == 8
+    # the reach of the samples, whatever their weight: 8-12 around the target 10, the closest at +5 %
+    t = out["targets"]["ucs"]
+    assert (t["samples_min"], t["samples_max"], t["within_samples"]) == (8.0, 12.0, True)
+    assert t["closest_error"] == pytest.approx(0.05)
+    df2 = df.assign(ucs=[8.0, 8.5, 9.0, np.nan])  # every sample below the target: outside, closest -10 %
+    t2 = infer.summarise(s, df2, [{"kind": "prior"}], [4], post)["targets"]["ucs"]
+    assert not t2["within_samples"] and t2["closest_error"] == pytest.approx(-0.1)
+    from jcfpm.studies.infer.report import report_text
+    prior = {"kind": "prior", "draws": 4, "box_mass": 1.0}
+    assert "(target outside)" in report_text(infer.summarise(s, df2, [prior], [4], post))
 
 
 def _quick(**over):

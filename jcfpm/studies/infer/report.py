@@ -76,11 +76,19 @@ def summarise(s, df, proposals, counts, post):
         ws = smc.weighted_summary(y, w)
         err = (lambda v: v) if name == "curve" else (lambda v: (v - t["value"]) / t["value"])  # noqa: E731
         nm = post["noise"][name]
+        seen = y[np.isfinite(y)]
+        errs = np.array([err(float(v)) for v in seen])
+        # what the samples reached at all, whatever their weight: a target outside this range is met by no
+        # sample, so the posterior's compromise, not the data's noise, sets its error
+        reach = {"samples_min": float(seen.min()) if len(seen) else None,
+                 "samples_max": float(seen.max()) if len(seen) else None,
+                 "closest_error": float(errs[np.argmin(np.abs(errs))]) if len(seen) else None,
+                 "within_samples": bool(len(seen) and seen.min() <= t["value"] <= seen.max())}
         targets[name] = {"unit": t["unit"], "value": t["value"], "uncertainty": t["uncertainty"],
                          "seed_scatter": nm["seed_scatter"], "sigma": nm["sigma"],
                          "posterior_mean": ws["mean"], "posterior_std": ws["std"], "interval_90": ws["interval"],
                          "map": float(y[imap]), "error_map": err(float(y[imap])), "error_mean": err(ws["mean"]),
-                         **({"file": t["file"], "post_peak": t["post_peak"]} if name == "curve" else {})}
+                         **reach, **({"file": t["file"], "post_peak": t["post_peak"]} if name == "curve" else {})}
     it = df["iteration"].to_numpy(int)
     iterations = []
     for t, (q, n) in enumerate(zip(proposals, counts)):
@@ -154,6 +162,20 @@ def report_text(summary):
                      f"{_fmt(name, t['posterior_mean'])} ({100 * t['error_mean']:+.2f} %) | {_fmt(name, t['map'])} "
                      f"({100 * t['error_map']:+.2f} %) | {_fmt(name, t['interval_90'][0])}-"
                      f"{_fmt(name, t['interval_90'][1])} |")
+    lines += ["", "What the samples reached, whatever their weight (a target outside this range is met by no sample "
+              "in the prior box as sampled):", "", "| target | value | samples' range | closest sample's error |",
+              "|---|---|---|---|"]
+    for name, t in s["targets"].items():
+        if t.get("samples_min") is None:
+            continue
+        if name == "curve":
+            where = f"{_fmt(name, t['samples_min'])}-{_fmt(name, t['samples_max'])}"
+            closest = f"{_fmt(name, t['closest_error'])}"
+        else:
+            where = (f"{_fmt(name, t['samples_min'])}-{_fmt(name, t['samples_max'])}"
+                     + ("" if t["within_samples"] else " (target outside)"))
+            closest = f"{100 * t['closest_error']:+.2f} %"
+        lines.append(f"| {label(name)} | {_fmt(name, t['value'])} | {where} | {closest} |")
     if s.get("pinning"):
         names = [k for k in s["parameters"]]
         lines += ["", "Which targets pin which parameters: each parameter's 90 % interval as a fraction of its prior's "
