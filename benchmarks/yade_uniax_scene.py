@@ -1,6 +1,7 @@
 # Copied from ../shared/reference/yade/yade_uniax.py (the scene of the stored Yade reference runs) for
 # benchmarks/yade_side_by_side.py; changes: density is a key (rho=, default 2400 as there), and steps=S1,S2 times
-# S1 steps then S2 - S1 more and exits (the steady-state rate of benchmarks/steady_state.py).
+# S1 steps then S2 - S1 more and exits (the steady-state rate of benchmarks/steady_state.py); recper=N samples the
+# history every N steps (default 100, as there).
 # Yade 2023.02a reference run of the thesis uniaxial scene (JCFPM). Run: yade -n -j1 -x uniax_jcfpm3.py key=value ...
 from yade import pack
 import time, sys, json, math
@@ -22,7 +23,7 @@ O.engines = [
   NewtonIntegrator(damping=damp),
   UniaxialStrainer(strainRate=-rate, axis=axis, asymmetry=0, posIds=posIds, negIds=negIds,
                    crossSectionArea=area, blockDisplacements=False, blockRotations=False, setSpeeds=True, label='strainer'),
-  PyRunner(iterPeriod=100, command='rec()'),
+  PyRunner(iterPeriod=int(args.get('recper', 100)), command='rec()'),
 ]
 O.dt = dtsafety*PWaveTimeStep()
 data = dict(iter=[], strain=[], stress=[], tensile_cracks=[], shear_cracks=[])
