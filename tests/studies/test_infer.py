@@ -236,6 +236,8 @@ def _quick(**over):
     ({"packing__radius": -1.0}, r"infer.packing"),
     ({"temper_ess": 1.5}, r"infer.temper_ess = 1.5: must be a number in \(0, 1\]"),
     ({"temper_ess": 0}, r"infer.temper_ess = 0: must be a number in \(0, 1\]"),
+    ({"kernel_scale": 0}, r"infer.kernel_scale = 0: must be a number in \(0, 1\]"),
+    ({"kernel_scale": 2.0}, r"infer.kernel_scale = 2.0: must be a number in \(0, 1\]"),
 ])
 def test_bad_infer_sections_are_refused_with_the_key_named(over, message):
     with pytest.raises(InputError, match=message):
@@ -420,3 +422,25 @@ def test_every_key_a_proposal_reads_reaches_the_workflows_proposal_step():
     assert "temper_ess" not in first  # iteration 0 is the prior's Sobol points: tempering does not enter
     del cfg["infer"]["temper_ess"]  # off: the step's settings are those of before tempering existed (nothing reruns)
     assert "temper_ess" not in wf.propose_settings(cfg)(type("W", (), {"iteration": "2"})())
+    cfg["infer"]["kernel_scale"] = 0.25
+    assert wf.propose_settings(cfg)(type("W", (), {"iteration": "2"})())["kernel_scale"] == 0.25
+    cfg["infer"]["kernel_scale"] = 1.0  # the default: not a key either
+    assert "kernel_scale" not in wf.propose_settings(cfg)(type("W", (), {"iteration": "2"})())
+
+
+def test_kernel_scale_narrows_the_proposal_and_its_stored_density_is_the_one_drawn_from():
+    rng = np.random.default_rng(3)
+    z = rng.random((40, 2))
+    w = np.exp(-((z[:, 0] - 0.4) ** 2 + (z[:, 1] - 0.6) ** 2) / 0.02)
+    full = smc.fit_proposal(z, w, smc.iteration_rng(1, 1, 1))
+    narrow = smc.fit_proposal(z, w, smc.iteration_rng(1, 1, 1), kernel_scale=0.5)
+    assert np.allclose(narrow.cov, 0.25 * full.cov)
+    zs, prop, info = smc.propose(1, 400, 2, 1, z, w, kernel_scale=0.5)
+    assert np.allclose(prop["cov"], narrow.cov)  # the density the weights will use is the one drawn from
+    # draws stay nearer their kernels' centres: the mean distance to the nearest weighted point shrinks
+    def spread(sample):
+        d = np.sqrt(((sample[:, None, :] - z[None, w > 1e-3 * w.max(), :]) ** 2).sum(-1)).min(1)
+        return d.mean()
+    zf, _, _ = smc.propose(1, 400, 2, 1, z, w)
+    assert spread(zs) < 0.75 * spread(zf)
+    assert np.all((zs >= 0) & (zs <= 1))

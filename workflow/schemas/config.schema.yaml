@@ -230,6 +230,7 @@ properties:
       samples_per_iteration: {type: integer, minimum: 2, maximum: 10000, default: 24, description: "samples N of every iteration"}
       iterations: {type: integer, minimum: 1, maximum: 100, default: 4, description: "iterations (0: the prior's Sobol points; each later one drawn from the posterior so far)"}
       temper_ess: {type: ["number", "null"], exclusiveMinimum: 0, maximum: 1, default: null, description: "fit each proposal to the likelihood tempered (L^beta, the largest beta in (0, 1] that keeps this fraction of the samples so far as its ESS; jcfpm.studies.infer.smc.tempered_weights); null: to the posterior itself. The posterior always uses L"}
+      kernel_scale: {type: ["number", "null"], exclusiveMinimum: 0, maximum: 1, default: 1, description: "factor on the proposal kernels' standard deviations (the weighted KDE's bandwidth; below 1 the draws stay nearer the weighted samples, for a thin posterior); each iteration's proposal stores the covariance it drew with"}
       sampler_seed: {type: integer, minimum: 0, maximum: 2147483647, default: 1, description: "seed of the Sobol scrambling and of every proposal's draws (the inference is deterministic given it and the runs)"}
       confining_pressures: {type: array, items: {type: number, minimum: 0, maximum: 1.0e+8}, minItems: 2, uniqueItems: true, description: "confined tests' sigma_3 [Pa] (only with the target k)"}
     required: [free, targets]

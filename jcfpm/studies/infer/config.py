@@ -18,6 +18,8 @@ The section (workflow/schemas/config.schema.yaml has the same keys, ranges and d
       iterations: 4
       sampler_seed: 1
       confining_pressures: [2.0e+6, 4.0e+6]                   # [Pa]; only with the target k
+      temper_ess: null                                        # or a fraction: proposals fitted to L^beta keeping that ESS
+      kernel_scale: 1.0                                       # factor on the proposal kernels' std (0, 1]
 
 ``scale`` is required for every free parameter (no default: a log-uniform and a uniform prior give
 different posteriors), ``uncertainty`` for every target (the lab's relative uncertainty, may be 0).
@@ -33,7 +35,7 @@ from ..design import PACKING_KEYS, check_packing_entry, config_section, fmt, spe
 
 SECTION = "infer"
 SECTION_KEYS = ("enabled", "packing", "seeds", "params", "free", "targets", "samples_per_iteration", "iterations",
-                "sampler_seed", "confining_pressures", "temper_ess")
+                "sampler_seed", "confining_pressures", "temper_ess", "kernel_scale")
 #: the micro parameters that may be free (jcfpm.params names)
 FREE = ("young", "poisson", "tensile_strength", "cohesion", "friction_deg", "gamma")
 SCALES = ("linear", "log")
@@ -66,6 +68,17 @@ def _temper_ess(sec):
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < float(v) <= 1.0:
         raise InputError(f"{SECTION}.temper_ess = {v!r}: must be a number in (0, 1] (the effective sample size the "
                          "proposal's tempered weights keep, as a fraction of the samples so far) or null (off)")
+    return float(v)
+
+
+def _kernel_scale(sec):
+    """``kernel_scale``: a factor in (0, 1] on the proposal kernels' standard deviations (default 1)."""
+    v = sec.get("kernel_scale", 1.0)
+    if v is None:
+        return 1.0
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < float(v) <= 1.0:
+        raise InputError(f"{SECTION}.kernel_scale = {v!r}: must be a number in (0, 1] (a factor on the proposal "
+                         "kernels' standard deviations; 1: the weighted KDE's own bandwidth)")
     return float(v)
 
 
@@ -228,6 +241,7 @@ def settings(config):
             "specimen": spec, "seeds": seeds, "params": params, "free": free, "targets": targets, "tests": tests,
             "samples_per_iteration": _integer(sec, "samples_per_iteration"), "iterations": _integer(sec, "iterations"),
             "sampler_seed": _integer(sec, "sampler_seed"), "temper_ess": _temper_ess(sec),
+            "kernel_scale": _kernel_scale(sec),
             "confining_pressures": None if cp is None else [float(p) for p in cp]}
 
 

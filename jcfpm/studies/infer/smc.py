@@ -311,10 +311,13 @@ def weighted_summary(x, weights, q=QUANTILES):
             "interval": [float(v) for v in weighted_quantile(x, w, list(q))]}
 
 
-def fit_proposal(z, weights, rng):
-    """Iteration t's proposal: the weighted KDE of the samples so far (:class:`WeightedKDE`), its mass
+def fit_proposal(z, weights, rng, kernel_scale=1.0):
+    """Iteration t's proposal: the weighted KDE of the samples so far (:class:`WeightedKDE`), its kernels'
+    standard deviations times ``kernel_scale`` (covariance times its square; 1: the KDE itself), its mass
     inside the cube estimated from ``rng``."""
     kde = WeightedKDE(z, weights)
+    if kernel_scale != 1.0:
+        kde = WeightedKDE(kde.points, kde.weights, cov=kde.cov * float(kernel_scale) ** 2)
     kde.estimate_box_mass(rng)
     if kde.box_mass < MIN_BOX_MASS:
         raise ValueError(f"proposal: only {kde.box_mass:.2g} of the KDE lies inside the prior box")
@@ -326,14 +329,16 @@ def iteration_rng(seed, iteration, stream):
     return np.random.default_rng([int(seed), int(iteration), int(stream)])
 
 
-def propose(iteration, n, dim, seed, z_so_far=None, weights=None):
+def propose(iteration, n, dim, seed, z_so_far=None, weights=None, kernel_scale=1.0):
     """Iteration ``iteration``'s ``n`` points of the cube and its proposal (a dict, :func:`proposal_log_pdf`):
     Sobol points of the prior at iteration 0, else draws of the weighted KDE of ``z_so_far`` with
-    ``weights``, truncated to the cube.  Deterministic for ``seed`` and the inputs.  Returns
-    ``(z, proposal, info)``, ``info``: the draws it took and the KDE's mass inside the cube."""
+    ``weights`` (kernels scaled by ``kernel_scale``, :func:`fit_proposal`), truncated to the cube.
+    Deterministic for ``seed`` and the inputs.  Returns ``(z, proposal, info)``, ``info``: the draws it
+    took and the KDE's mass inside the cube.  The proposal stores the covariance it drew with, so the
+    weights (:func:`log_mixture`) take each iteration's own density whatever the settings of later ones."""
     if iteration == 0:
         return sobol(n, dim, [int(seed), 0]), {"kind": "prior"}, {"draws": n, "box_mass": 1.0}
-    kde = fit_proposal(z_so_far, weights, iteration_rng(seed, iteration, 1))
+    kde = fit_proposal(z_so_far, weights, iteration_rng(seed, iteration, 1), kernel_scale)
     z, tried = kde.sample_in_box(n, iteration_rng(seed, iteration, 0))
     return z, kde.to_dict(), {"draws": int(tried), "box_mass": kde.box_mass}
 

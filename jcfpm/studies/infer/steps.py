@@ -42,10 +42,11 @@ def propose_iteration(s, root, t, samples_csv=None, proposal_json=None):
         if s.get("temper_ess"):  # the proposal fitted to L^beta (smc.tempered_weights), the posterior to L
             weights, beta = smc.tempered_weights(post["log_likelihood"], post["log_q_mix"], s["temper_ess"] * len(df))
         try:
-            z, prop, info = smc.propose(t, n, box.dim, seed, z_so_far, weights)
+            z, prop, info = smc.propose(t, n, box.dim, seed, z_so_far, weights, s.get("kernel_scale") or 1.0)
         except ValueError as e:
             raise InputError(f"infer iteration {t}: {e}") from None
         info.update(fitted_to={"samples": len(df), "ess": post["ess"], "beta": beta, "ess_fitted": smc.ess(weights),
+                               "kernel_scale": s.get("kernel_scale") or 1.0,
                                "noise": {k: v["sigma"] for k, v in post["noise"].items()}})
     samples_csv = Path(samples_csv) if samples_csv else samples_path(root, t)
     write_samples(samples_csv, s, t, z, box)

@@ -88,7 +88,8 @@ def propose_inputs(config):
 #: the keys of the settings each job reads (what its ``params`` hold: a change elsewhere, e.g. more ``iterations``,
 #: re-runs none of the finished jobs)
 STEP_KEYS = {"propose_prior": ("free", "samples_per_iteration", "sampler_seed"),
-             "propose": ("free", "targets", "seeds", "samples_per_iteration", "sampler_seed", "temper_ess"),
+             "propose": ("free", "targets", "seeds", "samples_per_iteration", "sampler_seed", "temper_ess",
+                         "kernel_scale"),
              "collect": ("free", "targets", "tests", "seeds")}
 
 
@@ -102,8 +103,11 @@ def propose_settings(config):
     def settings_of(wildcards):
         step = "propose_prior" if int(wildcards.iteration) == 0 else "propose"
         sub = _subset(settings(config), STEP_KEYS[step])
-        if sub.get("temper_ess", 0) is None:  # off: not a key, so that an inference made before it existed is current
+        # at their defaults (off, 1) not keys, so that an inference made before they existed stays current
+        if sub.get("temper_ess", 0) is None:
             del sub["temper_ess"]
+        if sub.get("kernel_scale", 0) == 1.0:
+            del sub["kernel_scale"]
         return sub
 
     return settings_of
