@@ -199,6 +199,13 @@ def test_the_summary_reports_map_intervals_and_errors_from_the_weights():
     from jcfpm.studies.infer.report import report_text
     prior = {"kind": "prior", "draws": 4, "box_mass": 1.0}
     assert "(target outside)" in report_text(infer.summarise(s, df2, [prior], [4], post))
+    assert out["diverged"]["runs"] == 0
+    assert "Warning" not in report_text(infer.summarise(s, df, [prior], [4], post))
+    # a diverged run is a numerical failure: counted, and the report warns
+    df3 = df.assign(diverged_runs=[0, 0, 0, 2])
+    out3 = infer.summarise(s, df3, [prior], [4], post)
+    assert out3["diverged"]["runs"] == 2 and out3["diverged"]["samples"] == 1
+    assert "Warning: 2 runs of 1 samples diverged" in report_text(out3)
 
 
 def _quick(**over):
@@ -444,3 +451,18 @@ def test_kernel_scale_narrows_the_proposal_and_its_stored_density_is_the_one_dra
     zf, _, _ = smc.propose(1, 400, 2, 1, z, w)
     assert spread(zs) < 0.75 * spread(zf)
     assert np.all((zs >= 0) & (zs <= 1))
+
+
+def test_a_diverged_run_gives_no_output_and_is_counted(monkeypatch):
+    import importlib
+    outputs = importlib.import_module("jcfpm.studies.infer.outputs")  # the module (the package exports a function of that name)
+    s = {"targets": {"ucs": {"value": 1.0, "uncertainty": 0.1}, "uts": {"value": 1.0, "uncertainty": 0.1}},
+         "tests": {"uniaxial": {}, "tension": {}}, "seeds": 2}
+    status = {("uniaxial", 1): "ok", ("tension", 1): "ok", ("uniaxial", 2): "ok",
+              ("tension", 2): "diverged at step 40: kinetic energy 0.1 J exceeds the work put in"}
+    monkeypatch.setattr(outputs, "run_path", lambda root, t, k, test, seed: (test, seed))
+    monkeypatch.setattr(outputs, "read_file_attrs", lambda f: {"status": status[f], "peak_stress": 2.0,
+                                                               "wall_time_s": 1.0})
+    row = outputs.sample_outputs(s, None, 0, 0)
+    assert row["diverged_runs"] == 1 and row["ucs"] == 2.0 and row["ucs_seeds"] == 2
+    assert math.isnan(row["uts"]) and row["uts_seeds"] == 1

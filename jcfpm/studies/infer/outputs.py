@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -62,7 +63,9 @@ def units_of(s):
            "weight": ("1", "posterior weight (multiple importance sampling, normalised over all samples)"),
            "log_likelihood": ("1", "natural log of the likelihood (-inf: an output missing)"),
            "log_q_mix": ("1", "natural log of the mixture of the proposals at the sample (unit-cube density)"),
-           "runs": ("1", "runs of the sample"), "wall_time_s": ("s", "wall time of the sample's runs")}
+           "runs": ("1", "runs of the sample"), "wall_time_s": ("s", "wall time of the sample's runs"),
+           "diverged_runs": ("1", "runs of the sample that diverged (numerical: the time step is too large at its "
+                                  "parameters; they give no output)")}
     for name in s["free"]:
         out[f"z_{name}"] = ("1", f"{name} in the unit cube of the prior box (scale {s['free'][name]['scale']})")
     for name, (_, _, _, unit, label) in TARGETS.items():
@@ -108,6 +111,7 @@ def _seed_values(s, files, curve):
     out = {}
     attrs = {test: read_file_attrs(f) for test, f in files.items()}
     wall = float(sum(float(a.get("wall_time_s", 0.0)) for a in attrs.values()))
+    out["_diverged"] = sum(str(a.get("status", "")).startswith("diverged") for a in attrs.values())
     for name in s["targets"]:
         test, attr, needs_peak, _, _ = TARGETS[name]
         if name == "k":
@@ -142,7 +146,8 @@ def sample_outputs(s, root, t, k, curve=None):
         vals, w = _seed_values(s, {test: run_path(root, t, k, test, seed) for test in s["tests"]}, curve)
         per_seed.append(vals)
         wall += w
-    row = {"runs": len(s["tests"]) * s["seeds"], "wall_time_s": wall}
+    row = {"runs": len(s["tests"]) * s["seeds"], "wall_time_s": wall,
+           "diverged_runs": int(sum(p["_diverged"] for p in per_seed))}
     for name in s["targets"]:
         v = np.array([p[name] for p in per_seed], float)
         n = int(np.isfinite(v).sum())
@@ -163,9 +168,14 @@ def collect_iteration(s, root, t, out=None):
     rows = [dict(iteration=int(t), sample=int(k), **sample_outputs(s, root, t, k, curve)) for k in samples["sample"]]
     df = pd.DataFrame(rows, columns=["iteration", "sample"] + [c for name in s["targets"] for c in
                                                              (name, f"{name}_std", f"{name}_seeds")]
-                      + ["runs", "wall_time_s"])
+                      + ["runs", "wall_time_s", "diverged_runs"])
     out = Path(out) if out is not None else outputs_path(root, t)
     write_table(df, out, title=f"inference outputs, iteration {t}", units=units_of(s))
+    if df["diverged_runs"].sum():
+        warnings.warn(f"infer iteration {t}: {int(df['diverged_runs'].sum())} runs of "
+                      f"{int((df['diverged_runs'] > 0).sum())} samples diverged (the time step is too large at their "
+                      "parameters): they give no output, so those samples get likelihood 0; lower params.dt_safety "
+                      "or narrow the prior box", stacklevel=2)
     return read_table(out)
 
 

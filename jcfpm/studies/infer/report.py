@@ -97,7 +97,12 @@ def summarise(s, df, proposals, counts, post):
                            "draws": q.get("draws"), "box_mass": q.get("box_mass"), "fitted_to": q.get("fitted_to"),
                            "weight_share": float(w[it == t].sum())})
     valid = np.isfinite(post["log_likelihood"])
+    div = df["diverged_runs"].fillna(0).to_numpy(int) if "diverged_runs" in df else np.zeros(len(df), int)
     return {
+        "diverged": {"runs": int(div.sum()), "samples": int(np.count_nonzero(div)),
+                     "note": "a run that diverged gives no output, so its sample has likelihood 0: a numerical "
+                             "failure, not evidence against its parameters (lower params.dt_safety, or narrow the "
+                             "prior box)"},
         "ess": post["ess"], "samples": int(len(df)), "samples_with_outputs": int(valid.sum()),
         "runs": int(df["runs"].sum()), "wall_time_s": float(df["wall_time_s"].sum()),
         "map": {"iteration": int(df["iteration"].iloc[imap]), "sample": int(df["sample"].iloc[imap]),
@@ -148,7 +153,11 @@ def report_text(summary):
     lines = ["# Inference: the posterior of the free micro parameters", "",
              f"{s['samples']} samples in {len(s['iterations'])} iterations ({s['runs']} runs, {s['wall_time_s']:.0f} s "
              f"of runs), {s['samples_with_outputs']} with every output; effective sample size **{s['ess']:.1f}**. "
-             f"MAP: iteration {s['map']['iteration']}, sample {s['map']['sample']}.", "",
+             f"MAP: iteration {s['map']['iteration']}, sample {s['map']['sample']}.", ""]
+    dv = s.get("diverged", {})
+    if dv.get("runs"):
+        lines += [f"**Warning: {dv['runs']} runs of {dv['samples']} samples diverged** ({dv['note']}).", ""]
+    lines += [
              "| parameter | scale | prior range | posterior mean | MAP | 90 % interval |", "|---|---|---|---|---|---|"]
     for name, p in s["parameters"].items():
         lines.append(f"| {label(name)} | {p['scale']} | {_fmt(name, p['range'][0])}-{_fmt(name, p['range'][1])} | "
