@@ -24,6 +24,6 @@ infer:
     young_modulus: {value: 24.19e+9, uncertainty: 0.0}  # E_cm = 22 GPa (f_cm / 10 MPa)^0.3, EC2 Table 3.1 (quartzite); no stated scatter
     poisson_ratio: {value: 0.2, uncertainty: 0.0}       # EC2 3.1.3(4): nu = 0.2 for uncracked concrete
     uts: {value: 1.72e+6, uncertainty: 0.18}            # f_ctm = 0.30 f_ck^(2/3) at f_ck = 13.72 MPa; EC2's 5-95 % fractiles 0.7-1.3 f_ctm: sigma 0.3/1.645
-  samples_per_iteration: 24   # N per iteration: 3 x 24 samples x 2 seeds x 2 tests (uniaxial, tension) = 288 runs
-  iterations: 3            # 0: Sobol points of the prior; each later one drawn from the posterior so far
+  samples_per_iteration: 24   # N per iteration: 2 x 24 samples x 2 seeds x 2 tests (uniaxial, tension) = 192 runs
+  iterations: 2            # 0: Sobol points of the prior; 1 drawn from its posterior (raise it to go on: nothing re-runs)
   sampler_seed: 1          # seed of the Sobol scrambling and of the proposals
