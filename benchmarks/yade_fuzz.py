@@ -37,16 +37,13 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(ROOT))
 
 from _measure import machine  # noqa: E402
+from yade_side_by_side import SCENE, YADE_KEYS  # noqa: E402  (the same Yade scene and its keys)
 
 PACK_SCRIPT = HERE / "yade_fuzz_pack.py"
-SCENE = HERE / "yade_uniax_scene.py"
 RESULTS = HERE / "results"
 #: thesis Table 4.4 at gamma 1.45 (the Yade scene's defaults)
 BASE = dict(gamma=1.45, cohesion=9e6, tensile_strength=3.163e6, young=17e9, poisson=0.15, density=2400.0,
             friction_deg=34.25, damping=0.4, strain_rate=0.5, max_strain=0.006)
-YADE_KEYS = {"gamma": "gamma", "cohesion": "coh", "tensile_strength": "ts", "dt_safety": "dts",
-             "strain_rate": "rate", "damping": "damp", "young": "young", "poisson": "nu",
-             "friction_deg": "phi", "density": "rho", "max_strain": "maxeps"}
 LEVELS = (0.90, 0.95)
 
 
