@@ -9,17 +9,27 @@ from .io import InputError, fingerprint
 from .params import param_units, validate_params
 from .reporting.vtk import export_final, write_xdmf
 from .scenes import get_scene
-from .specimen import check_packing, make_packing, specimen_attrs
+from .specimen import check_packing, make_clump_packing, make_packing, specimen_attrs
 
 
 def pack(out, method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter=0.05, height=0.1, box=None,
-         export_yade=None):
-    """Generate a packing and write it to ``out`` (HDF5); returns its attributes."""
-    pos, rad, attrs = make_packing(method, radius, fuzz=fuzz, seed=seed, shape=shape, diameter=diameter,
-                                   height=height, box=tuple(box) if box is not None else None)
-    io.write_packing(out, pos, rad, attrs)
+         export_yade=None, clump=None, clump_discretization=15):
+    """Generate a packing and write it to ``out`` (HDF5); returns its attributes.  ``clump``: a clump template
+    (:func:`jcfpm.specimen.clumps.read_template`: a name or a file): every sphere replaced by a clump of its
+    volume, the overlaps then relaxed (:func:`jcfpm.specimen.make_clump_packing`); ``clump_discretization``:
+    the grid on which each clump's mass and inertia are integrated at simulation time."""
+    box = tuple(box) if box is not None else None
+    if clump is not None:
+        pos, rad, clump_id, attrs = make_clump_packing(method, radius, clump, clump_discretization, fuzz=fuzz,
+                                                       seed=seed, shape=shape, diameter=diameter, height=height,
+                                                       box=box)
+    else:
+        pos, rad, attrs = make_packing(method, radius, fuzz=fuzz, seed=seed, shape=shape, diameter=diameter,
+                                       height=height, box=box)
+        clump_id = None
+    io.write_packing(out, pos, rad, attrs, clump_id=clump_id)
     if export_yade:
-        io.write_yade_text(export_yade, pos, rad)
+        io.write_yade_text(export_yade, pos, rad, clump_id)
     return attrs
 
 
@@ -57,13 +67,29 @@ def simulate(packing, params, out, progress=None, overwrite=True, resume=False, 
     if not out.parent.exists():
         raise InputError(f"--out {out}: folder {out.parent} does not exist")
     pos, rad, pattrs = io.read_packing(packing)
+    clump_id = io.read_clumps(packing)
     spec = dict(specimen or {})
-    unknown = sorted(set(spec) - {"shape", "diameter", "height", "box"})
+    unknown = sorted(set(spec) - {"shape", "diameter", "height", "box", "clump_discretization"})
     if unknown:
-        raise InputError(f"specimen: unknown key {unknown[0]!r}; allowed: shape, diameter, height, box")
-    check_packing(pos, rad, pattrs, packing)  # overlaps; positions against the packing's own attributes
+        raise InputError(f"specimen: unknown key {unknown[0]!r}; allowed: shape, diameter, height, box, "
+                         "clump_discretization")
+    disc = spec.pop("clump_discretization", None)
+    if clump_id is not None:
+        if disc is not None and "clump_discretization" in pattrs and int(disc) != int(pattrs["clump_discretization"]):
+            raise InputError(f"clump_discretization = {disc}: the packing {packing} was made with "
+                             f"{pattrs['clump_discretization']}")
+        if disc is None and "clump_discretization" not in pattrs:
+            raise InputError(f"{packing}: a packing with clumps but no clump_discretization (the grid cells across a "
+                             "clump on which its mass and inertia are integrated, Yade's `discretization`): give it "
+                             "(jcfpm simulate --clump-discretization N, N >= 1)")
+        pattrs["clump_discretization"] = int(pattrs.get("clump_discretization", disc))
+        if pattrs["clump_discretization"] < 1:
+            raise InputError(f"clump_discretization = {pattrs['clump_discretization']}: must be >= 1")
+    elif disc is not None:
+        raise InputError(f"clump_discretization = {disc}: the packing {packing} has no clumps")
+    check_packing(pos, rad, pattrs, packing, clump_id)  # overlaps; positions against the packing's own attributes
     pattrs, _ = specimen_attrs(pos, rad, pattrs, source=packing, **spec)  # sizes given: against the extent
-    fp = fingerprint(pos, rad, params)
+    fp = fingerprint(pos, rad, params, clump_id)
     ck = io.checkpoint_path(out)
     test = None
     if resume and ck.exists():
@@ -84,7 +110,7 @@ def simulate(packing, params, out, progress=None, overwrite=True, resume=False, 
         log_ = logging.getLogger("jcfpm")
         log_.info("%s: setting up %d spheres and compiling the kernels (numba: about 20 s the first time in an "
                   "environment, then loaded from its cache)", out, len(rad))
-        test = test_cls(pos, rad, params, pattrs)
+        test = test_cls(pos, rad, params, pattrs, clump_id=clump_id)
     log(f"stress area {test.area * 1e6:.1f} mm² ({test.area_note})")
 
     def save(t):

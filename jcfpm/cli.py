@@ -26,8 +26,11 @@ def cmd_pack(a):
     from .api import pack
 
     attrs = pack(a.out, a.method, a.radius, fuzz=a.fuzz, seed=a.seed, shape=a.shape, diameter=a.diameter,
-                 height=a.height, box=a.box, export_yade=a.export_yade)
-    print(f"{a.out}: {attrs['n_particles']} spheres, solid fraction {100 * attrs['solid_fraction']:.2f} %")
+                 height=a.height, box=a.box, export_yade=a.export_yade, clump=a.clump,
+                 clump_discretization=a.clump_discretization)
+    what = (f"{attrs['n_clumps']} clumps ({attrs['clump_template']}, {attrs['n_particles']} spheres)"
+            if a.clump else f"{attrs['n_particles']} spheres")
+    print(f"{a.out}: {what}, solid fraction {100 * attrs['solid_fraction']:.2f} %")
     return 0
 
 
@@ -77,7 +80,8 @@ def cmd_simulate(a):
 
 def specimen_options(a):
     """The specimen options of ``jcfpm simulate`` (those given) as :func:`jcfpm.api.simulate`'s ``specimen``."""
-    given = dict(shape=a.shape, diameter=a.diameter, height=a.height, box=a.box)
+    given = dict(shape=a.shape, diameter=a.diameter, height=a.height, box=a.box,
+                 clump_discretization=getattr(a, "clump_discretization", None))
     return {k: v for k, v in given.items() if v is not None}
 
 
@@ -275,7 +279,8 @@ EXAMPLES = {
     "pack": """examples:
   jcfpm pack --radius 1.25e-3 --out pack.h5                      # the thesis cylinder, 50 x 100 mm
   jcfpm pack --method hexagonal --radius 1e-3 --shape box --box 0.01 0.01 0.02 --out hex.h5
-  jcfpm pack --radius 1.25e-3 --fuzz 0.2 --seed 2 --out fuzz.h5 --export-yade fuzz.txt""",
+  jcfpm pack --radius 1.25e-3 --fuzz 0.2 --seed 2 --out fuzz.h5 --export-yade fuzz.txt
+  jcfpm pack --radius 1.25e-3 --clump dimer --out dimers.h5          # every sphere a dimer of its volume""",
     "simulate": """examples:
   jcfpm simulate --packing pack.h5 --out run.h5                   # uniaxial compression, thesis parameters
   jcfpm simulate --packing pack.h5 --scene tension --out uts.h5   # direct tension
@@ -334,6 +339,12 @@ def build_parser():
     s.add_argument("--box", type=float, nargs=3, metavar=("LX", "LY", "LZ"), help="box size [m] (--shape box)")
     s.add_argument("--out", required=True, help="output packing file (HDF5)")
     s.add_argument("--export-yade", metavar="FILE", help="also write a Yade SpherePack text file")
+    s.add_argument("--clump", metavar="TEMPLATE", default=None,
+                   help="replace every sphere by a rigid clump of the same volume (Yade's replaceByClumps): "
+                        "sphere, dimer, trimer, tetrahedron, or a file of 'x y z r' member lines")
+    s.add_argument("--clump-discretization", type=int, default=15, metavar="N",
+                   help="grid cells across a clump on which its mass and inertia are integrated (Yade's "
+                        "discretization) [-]")
     s.set_defaults(func=cmd_pack)
 
     plist = "\n".join(f"  {k} [{v.unit}] (default: {v.default}): {v.description}" for k, v in PARAMS.items())
@@ -358,6 +369,9 @@ def build_parser():
                    help="cylinder height [m] (--shape cylinder); unset: the packing's, else the sphere extent")
     s.add_argument("--box", type=float, nargs=3, default=None, metavar=("LX", "LY", "LZ"),
                    help="box size [m] (--shape box); unset: the packing's, else the sphere extent")
+    s.add_argument("--clump-discretization", type=int, default=None, metavar="N",
+                   help="a text packing with clumps (fifth column): grid cells across a clump for its mass and "
+                        "inertia [-]; a jcfpm packing carries its own")
     s.add_argument("--out", required=True, help="run file (HDF5)")
     s.add_argument("--force", action="store_true", help="overwrite an existing run file")
     s.add_argument("--quiet", action="store_true", help="no progress bar or progress lines")

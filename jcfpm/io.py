@@ -174,10 +174,12 @@ PACKING_UNITS = {
 PACKING_NAMES = {"positions": "sphere centre", "radii": "sphere radius"}
 
 
-def write_packing(path, positions, radii, attrs=None):
+def write_packing(path, positions, radii, attrs=None, clump_id=None):
     """Write a packing HDF5 file atomically.
 
-    positions : (n, 3) float64 [m]; radii : (n,) float64 [m]; attrs : dict of scalars/strings.
+    positions : (n, 3) float64 [m]; radii : (n,) float64 [m]; attrs : dict of scalars/strings;
+    clump_id : (n,) int, the clump of each sphere (-1: a sphere on its own; :mod:`jcfpm.core.clumps`), or
+    None (spheres only; no dataset); with clumps, ``attrs`` must give ``clump_discretization``.
     The datasets lie on the dimensions ``sphere`` and ``xyz`` (:func:`attach_dims`); each numeric
     attribute of :data:`PACKING_UNITS` gets its ``<name>_units``.
     """
@@ -201,6 +203,13 @@ def write_packing(path, positions, radii, attrs=None):
                 d.attrs["units"] = "m"
                 d.attrs["long_name"] = PACKING_NAMES[name]
                 attach_dims(f, d, dims)
+            if clump_id is not None:
+                if "clump_discretization" not in (attrs or {}):
+                    raise ValueError("write_packing: a packing with clumps needs attrs['clump_discretization']")
+                d = f.create_dataset("clump_id", data=np.asarray(clump_id, dtype=np.int32))
+                d.attrs["units"] = "1"
+                d.attrs["long_name"] = "clump of each sphere (-1: a sphere on its own)"
+                attach_dims(f, d, ("sphere",))
 
 
 def read_yade_text(path):
@@ -235,13 +244,31 @@ def read_yade_text(path):
     return np.ascontiguousarray(arr[:, :3]), np.ascontiguousarray(arr[:, 3])
 
 
-def write_yade_text(path, positions, radii):
+def write_yade_text(path, positions, radii, clump_id=None):
     """Write a Yade SpherePack text file readable by ``SpherePack.load`` (no header line:
-    Yade 2023.02a refuses comment lines)."""
+    Yade 2023.02a refuses comment lines); the fifth column is each sphere's clump (-1: none)."""
+    ids = np.full(len(radii), -1, dtype=np.int64) if clump_id is None else np.asarray(clump_id, dtype=np.int64)
     with atomic_path(path) as tmp:
         with open(tmp, "w") as fh:
-            for (x, y, z), r in zip(positions, radii):
-                fh.write(f"{x:.17g} {y:.17g} {z:.17g} {r:.17g} -1\n")
+            for (x, y, z), r, c in zip(positions, radii, ids):
+                fh.write(f"{x:.17g} {y:.17g} {z:.17g} {r:.17g} {c:d}\n")
+
+
+def read_clumps(path):
+    """The clump of each sphere of the packing ``path`` ((n,) int64, -1: a sphere on its own), or None for a
+    packing of spheres only: the HDF5 dataset ``clump_id``, or a Yade text file's fifth column (clumpId)."""
+    path = Path(path)
+    if h5py.is_hdf5(path):
+        with h5py.File(path, "r") as f:
+            return np.asarray(f["clump_id"][...], dtype=np.int64) if "clump_id" in f else None
+    ids = []
+    with open(path, "r", errors="replace") as fh:
+        for line in fh:
+            parts = line.split("#", 1)[0].split()
+            if parts:
+                ids.append(int(float(parts[4])) if len(parts) == 5 else -1)
+    ids = np.asarray(ids, dtype=np.int64)
+    return ids if np.any(ids >= 0) else None
 
 
 def read_packing(path):
@@ -292,6 +319,7 @@ FINAL_UNITS = {
     "positions": "m", "velocities": "m s-1", "radii": "m", "bond_ids": "1", "bond_broken": "1",
     "bond_mode": "1", "bond_break_step": "1", "bond_break_strain": "1",
     "bottom_layer": "1", "top_layer": "1", "positions0": "m", "sphere_damage": "1",
+    "clump_id": "1", "clump_positions": "m", "clump_orientations": "1",
 }
 #: CF flag attributes of the bond state datasets
 FLAGS = {
@@ -308,7 +336,7 @@ ATTR_UNITS = {
     "packing_height": "m", "packing_box_lx": "m", "packing_box_ly": "m", "packing_box_lz": "m",
     "packing_solid_fraction": "1", "packing_fuzz": "1", "packing_seed": "1",
     # every scene (jcfpm.scenes.base.LoadTest.result)
-    "threads": "1", "resumed_at_step": "1", "spheres_shed": "1", "n_cracks": "1", "n_events": "1",
+    "threads": "1", "resumed_at_step": "1", "spheres_shed": "1", "n_cracks": "1", "n_events": "1", "n_clumps": "1",
     # the platen tests (jcfpm.scenes.platens): uniaxial, tension, confined
     "n_bottom_layer": "1", "n_top_layer": "1", "poisson_ratio": "1", "poisson_ratio_full": "1",
     "dilatancy_stress": "Pa", "dilatancy_fraction": "1", "n_lateral_gauge": "1", "lw_volume": "m3",
@@ -328,7 +356,8 @@ ATTR_UNITS = {
 FINAL_DIMS = {
     "positions": ("sphere", "xyz"), "positions0": ("sphere", "xyz"), "velocities": ("sphere", "xyz"),
     "radii": ("sphere",), "bond_ids": ("bond", "pair"), "bottom_layer": ("bottom_layer_sphere",),
-    "top_layer": ("top_layer_sphere",),
+    "top_layer": ("top_layer_sphere",), "clump_id": ("sphere",), "clump_positions": ("clump", "xyz"),
+    "clump_orientations": ("clump", "wxyz"),
 }
 FINAL_NAMES = {
     "positions": "sphere centre at the end", "positions0": "sphere centre at the start",
@@ -338,6 +367,8 @@ FINAL_NAMES = {
     "top_layer": "spheres of the top loaded layer", "sphere_broken_tensile": "bonds of the sphere broken in tension",
     "sphere_broken_shear": "bonds of the sphere broken in shear", "sphere_bonds_initial": "initial bonds of the sphere",
     "sphere_damage": "damage index (broken / initial bonds)",
+    "clump_id": "clump of the sphere (-1: on its own)", "clump_positions": "clump centre of mass at the end",
+    "clump_orientations": "clump orientation at the end (unit quaternion w x y z, principal axes to world)",
 }
 #: the parameter tables' unit notation (jcfpm.core.paramtable) in CF / UDUNITS notation
 _CF = {"-": "1", "kg/m^3": "kg m-3", "deg": "degree", "1/s": "s-1", "steps": "1", "m/s": "m s-1",
@@ -698,14 +729,16 @@ def file_kind(path):
     return kind.decode() if isinstance(kind, bytes) else kind
 
 
-def fingerprint(positions, radii, params):
-    """Identity of a run's input (SHA-256, hex): the packing arrays and every parameter except
-    ``threads``.  A checkpoint resumes only a run of the same fingerprint."""
+def fingerprint(positions, radii, params, clump_id=None):
+    """Identity of a run's input (SHA-256, hex): the packing arrays (with its clumps, if any) and every
+    parameter except ``threads``.  A checkpoint resumes only a run of the same fingerprint."""
     import hashlib
     import json
 
     h = hashlib.sha256()
     h.update(np.ascontiguousarray(positions, dtype=np.float64).tobytes())
     h.update(np.ascontiguousarray(radii, dtype=np.float64).tobytes())
+    if clump_id is not None:  # (spheres only: the fingerprint of before)
+        h.update(np.ascontiguousarray(clump_id, dtype=np.int64).tobytes())
     h.update(json.dumps({k: v for k, v in sorted(params.items()) if k != "threads"}).encode())
     return h.hexdigest()

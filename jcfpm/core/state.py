@@ -32,7 +32,7 @@ import math
 
 import numpy as np
 
-from . import walls
+from . import clumps, walls
 from .integrate import bond_counts, build_csr, candidate_order, compact_rows, link_candidates, live_slots
 from .neighbours import pairs_within, spatial_order
 
@@ -42,7 +42,7 @@ DEAD = 0  # the interaction state every law uses for an erased slot
 class Scene:
     """All arrays of one simulation (see the module docstring for names and units)."""
 
-    def __init__(self, positions, radii, params, law, spatial_sort=True):
+    def __init__(self, positions, radii, params, law, spatial_sort=True, clump_id=None, clump_discretization=0):
         positions = np.asarray(positions, dtype=np.float64)
         radii = np.asarray(radii, dtype=np.float64)
         n = len(radii)
@@ -69,11 +69,17 @@ class Scene:
         self.dt = params["dt_safety"] * float(np.min(self.radius * math.sqrt(rho / params["young"])))
         self.mat = self.law.material(params)
         walls.no_walls(self)  # a scene that has rigid walls sets them (jcfpm.core.walls.set_walls)
+        if clump_id is None:
+            clumps.no_clumps(self)
+        else:  # rigid clusters of these spheres (jcfpm.core.clumps): before the bonds, which skip a clump's own pairs
+            ids = clumps.check_clump_ids(clump_id, n)
+            clumps.set_clumps(self, ids[order], clump_discretization)
         self._make_bonds()
 
     # ------------------------------------------------------------------ bonds
     def _make_bonds(self):
-        pairs = pairs_within(self.pos, self.radius, self.law.bond_range(self.params))
+        pairs = clumps.exclude_pairs(pairs_within(self.pos, self.radius, self.law.bond_range(self.params)),
+                                     self.clump_of)
         nb = len(pairs)
         self.n_bonds = nb
         self._alloc(nb + max(self.n // 10, 64))  # room for new contacts; grown on demand
@@ -238,7 +244,7 @@ class Scene:
         """Verlet list of pairs within Ra+Rb+margin, linked to their live interaction."""
         self.compact()
         self.rebuild_csr()
-        cand = pairs_within(self.pos, self.radius, 1.0, margin)
+        cand = clumps.exclude_pairs(pairs_within(self.pos, self.radius, 1.0, margin), self.clump_of)
         self.cand_a = np.ascontiguousarray(cand[:, 0], dtype=np.int32)
         self.cand_b = np.ascontiguousarray(cand[:, 1], dtype=np.int32)
         del cand
@@ -281,6 +287,8 @@ class Scene:
         damping = self.params["damping"] if damping is None else damping
         law = self.law
         self._ensure_neighbour_list()
+        if clumps.n_clumps(self):  # the scene's boundary of their members, before the clumps move
+            clumps.sync_boundary(self)
         left = n_steps
         resume = False
         while left > 0:
@@ -299,6 +307,7 @@ class Scene:
                 resume = True
             elif self.n_act - np.count_nonzero(self.state[: self.n_act]) > self.DROP_ERASED_SHARE * self.n_act:
                 self.drop_erased()
+        clumps.snapshot(self)  # the members' velocities as the clumps left them
 
     def compute_forces(self, step=0):
         """Evaluate the contact law and sphere forces ``f``, torques ``t`` at the current
@@ -363,6 +372,8 @@ class Scene:
             self.cand_order = candidate_order(self.cand_link, self.state)
         if "wall_normal" not in arrays:  # a checkpoint written before the walls
             walls.no_walls(self)
+        if "clump_of" not in arrays:  # a checkpoint written before the clumps
+            clumps.no_clumps(self)
         return self
 
     # ------------------------------------------------------------------ summaries
@@ -379,9 +390,8 @@ class Scene:
         return out
 
     def kinetic_energy(self):
-        """Translational + rotational kinetic energy [J]."""
-        return float(0.5 * np.sum(self.mass * np.sum(self.vel ** 2, axis=1))
-                     + 0.5 * np.sum(self.inertia * np.sum(self.angvel ** 2, axis=1)))
+        """Translational + rotational kinetic energy [J] (clumps as rigid bodies: :func:`clumps.kinetic_energy`)."""
+        return clumps.kinetic_energy(self)
 
     def elastic_energy(self):
         """Elastic energy stored in live interactions [J] (the law's kernel)."""

@@ -49,7 +49,9 @@ import numpy as np
 from numba import njit, prange
 
 from ..core.jit import JIT_FLAGS, PAR_FLAGS
+from ..core import clumps as _clumps
 from ..core import walls as _walls
+from ..core.clumps import step_clumps
 from ..core.kinematics import incident_velocity, rotate_into_plane, shear_increment, twist
 from ..core.integrate import add_tail_forces, gather_forces, keep_top_two, leapfrog
 from ..core.walls import wall_forces, wall_shift2
@@ -755,14 +757,15 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
               ia, ib, state, init_d, dmax, shear, normal, fn, pen,
               bond_of, broken_mode, broken_step, cracks, ptr, ent, cand_order, cand_a, cand_b, cand_link, flag,
               pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref,
-              dt, damping, mat, rebuild_disp, walls):
+              dt, damping, mat, rebuild_disp, walls, clumps):
     """Advance ``n_steps`` steps from step number ``step0`` without returning to Python.
 
     One step, in Yade's engine order: detect new contacts -> law on every interaction (and the
     records of the bonds it broke into the crack log ``cracks`` = ``(n_cracks (1,) int64, bond, a, b,
     point, normal, energy)``, :func:`record_cracks`) -> sum forces on spheres (core reduction) ->
     rigid walls' contacts, if the scene has walls (``walls``: :func:`jcfpm.core.walls.kernel_args`)
-    -> leapfrog with damping and the scene's boundary (core integrator).  Returns
+    -> leapfrog with damping and the scene's boundary (core integrator) -> the clumps as rigid bodies, if
+    the scene has clumps (``clumps``: :func:`jcfpm.core.clumps.kernel_args`).  Returns
     ``(steps_done, code, n_act)``: ``DONE`` when the steps are done, ``REBUILD`` when the two largest
     displacements since the last neighbour-list build (of spheres, or walls: a wall counts as two) add
     up to more than ``rebuild_disp`` (the Verlet margin: no pair farther apart than that then can have
@@ -773,6 +776,7 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
     """
     n = pos.shape[0]
     has_walls = walls[0].shape[0] > 0
+    has_clumps = clumps[0].shape[0] > 1
     n_cracks, crack_bond, crack_a, crack_b, crack_point, crack_normal, crack_energy = cracks
     chunk_broke = np.zeros((ia.shape[0] + CHUNK - 1) // CHUNK, dtype=np.uint8)  # the law's for the records
     for s in range(n_steps):
@@ -800,6 +804,10 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr,
         if has_walls:
             wall_forces(step0 + s, dt, walls, pos, vel, angvel, radius, f, t)
         m1, m2 = leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref)
+        if has_clumps:  # the clumps as rigid bodies, their members where they carry them (jcfpm.core.clumps)
+            c1, c2 = step_clumps(clumps, f, t, f_ext, has_ext, pos, vel, angvel, pos_ref, dt, damping)
+            m1, m2 = keep_top_two(m1, m2, c1)
+            m1, m2 = keep_top_two(m1, m2, c2)
         if has_walls:  # a wall's shift as two displacements: a sphere-wall pair closes d_sphere + d_wall
             w2 = wall_shift2(step0 + s + 1, dt, walls)
             m1, m2 = keep_top_two(m1, m2, w2)
@@ -874,7 +882,8 @@ def advance(sc, n_steps, damping, resume=False):
                      sc.cand_order, sc.cand_a, sc.cand_b, sc.cand_link, sc.flag,
                      sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia,
                      sc.fixed, sc.f_ext, sc.has_ext, sc.f, sc.t, sc.pos_ref,
-                     sc.dt, damping, sc.mat, REBUILD_SHARE * sc.margin, _walls.kernel_args(sc))
+                     sc.dt, damping, sc.mat, REBUILD_SHARE * sc.margin, _walls.kernel_args(sc),
+                     _clumps.kernel_args(sc))
 
 
 def compute_forces(sc, step=0):

@@ -31,7 +31,9 @@ contact point ``xa + (Ra - pen/2) n`` [m], ``n`` and the energy the bond held at
 import numpy as np
 from numba import njit, prange
 
+from ..core import clumps as _clumps
 from ..core import walls as _walls
+from ..core.clumps import step_clumps
 from ..core.integrate import add_tail_forces, gather_forces, keep_top_two, leapfrog
 from ..core.jit import JIT_FLAGS, PAR_FLAGS
 from ..core.kinematics import incident_velocity, rotate_into_plane, shear_increment, twist
@@ -277,12 +279,13 @@ GROW_CRACKS = 3
 def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr, ia, ib, state, init_d, shear, normal, fn, pen,
               bond_of, broken_mode, broken_step, cracks, ptr, ent, cand_a, cand_b, cand_link,
               pos, vel, angvel, radius, mass, inertia, fixed, f_ext, has_ext, f, t, pos_ref,
-              dt, damping, mat, rebuild_disp, walls):
+              dt, damping, mat, rebuild_disp, walls, clumps):
     """``n_steps`` steps from step ``step0``: new contacts -> law (and its crack records) -> core
     reduction -> walls -> leapfrog; ``(steps_done, code, n_act)`` with the codes of
     :func:`jcfpm.laws.jcfpm.run_steps` (``DONE``, ``REBUILD``, ``GROW``, ``GROW_CRACKS``)."""
     n = pos.shape[0]
     has_walls = walls[0].shape[0] > 0
+    has_clumps = clumps[0].shape[0] > 1
     n_cracks, crack_bond, crack_a, crack_b, crack_point, crack_normal, crack_energy = cracks
     for s in range(n_steps):
         if not (resume and s == 0):
@@ -305,6 +308,10 @@ def run_steps(n_steps, step0, resume, n_act, n_bond_slots, n_csr, ia, ib, state,
         if has_walls:
             wall_forces(step0 + s, dt, walls, pos, vel, angvel, radius, f, t)
         m1, m2 = leapfrog(n, f, t, pos, vel, angvel, mass, inertia, fixed, f_ext, has_ext, dt, damping, pos_ref)
+        if has_clumps:  # the clumps as rigid bodies, their members where they carry them (jcfpm.core.clumps)
+            c1, c2 = step_clumps(clumps, f, t, f_ext, has_ext, pos, vel, angvel, pos_ref, dt, damping)
+            m1, m2 = keep_top_two(m1, m2, c1)
+            m1, m2 = keep_top_two(m1, m2, c2)
         if has_walls:  # a wall's shift counts as two displacements
             w2 = wall_shift2(step0 + s + 1, dt, walls)
             m1, m2 = keep_top_two(m1, m2, w2)
@@ -364,7 +371,7 @@ def advance(sc, n_steps, damping, resume=False):
                      _cracks(sc), sc.ptr, sc.ent, sc.cand_a, sc.cand_b, sc.cand_link,
                      sc.pos, sc.vel, sc.angvel, sc.radius, sc.mass, sc.inertia, sc.fixed, sc.f_ext, sc.has_ext,
                      sc.f, sc.t, sc.pos_ref, sc.dt, damping, sc.mat, REBUILD_SHARE * sc.margin,
-                     _walls.kernel_args(sc))
+                     _walls.kernel_args(sc), _clumps.kernel_args(sc))
 
 
 def compute_forces(sc, step=0):

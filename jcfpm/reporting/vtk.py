@@ -230,7 +230,8 @@ class VtkWriter:
 #: the spheres' attributes in ``RUN.xdmf``: (attribute name, dataset of the run file's ``final`` group)
 XDMF_SPHERES = (("radius", "radii"), ("damage", "sphere_damage"), ("initial_position", "positions0"),
                 ("velocity", "velocities"), ("broken_tensile", "sphere_broken_tensile"),
-                ("broken_shear", "sphere_broken_shear"), ("bonds_initial", "sphere_bonds_initial"))
+                ("broken_shear", "sphere_broken_shear"), ("bonds_initial", "sphere_bonds_initial"),
+                ("clump", "clump_id"))
 #: the cracks' attributes in ``RUN.cracks.xdmf``: (attribute name, dataset of the run file's ``cracks`` group)
 XDMF_CRACKS = (("normal", "normal"), ("mode", "mode"), ("energy", "energy"), ("area", "area"), ("step", "step"),
                ("strain", "strain"), ("time", "time"), ("bond", "bond"), ("event", "event"))
@@ -304,7 +305,8 @@ def write_xdmf(run_file, run=None):
     The datasets are referenced by the run file's name (``RUN.h5:/final/positions``), so the three files
     move together.  Spheres: point i is sphere i (packing order); attributes of :data:`XDMF_SPHERES` that the
     file holds (``radius`` [m], ``damage`` [-], ``initial_position`` [m] (displacement = coordinates -
-    initial_position), ``velocity`` [m/s], ``broken_tensile``, ``broken_shear``, ``bonds_initial``).  Cracks:
+    initial_position), ``velocity`` [m/s], ``broken_tensile``, ``broken_shear``, ``bonds_initial``, and in a
+    run of clumps ``clump``, each member's clump, -1 for a sphere on its own: colour by it to see the grains).  Cracks:
     :data:`XDMF_CRACKS` (``normal`` (unit), ``mode`` (1 tensile, 2 shear), ``energy`` [J], ``area`` [m²]
     (disc radius sqrt(area / pi)), ``step``, ``strain``, ``time`` [s] of rupture, ``bond``, ``event``); a run
     without cracks gets an empty crack grid (ParaView's legacy "XDMF Reader" reports an error on an empty
@@ -342,6 +344,8 @@ def final_sphere_fields(run):
     if dmg is None:
         dmg = (bt + bs) / np.maximum(np.bincount(ids.ravel(), minlength=n), 1)
     data = {"radius": np.asarray(fin["radii"], dtype=np.float64)}
+    if "clump_id" in fin:  # a clump packing's members, each with its clump
+        data["clump"] = np.asarray(fin["clump_id"], dtype=np.int32)
     if "positions0" in fin:
         data["displacement"] = pos - fin["positions0"]
     if "velocities" in fin:

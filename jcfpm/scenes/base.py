@@ -97,7 +97,7 @@ class LoadTest:
     SCENE_SCALARS = ()
     SCENE_ARRAYS = ()
 
-    def __init__(self, positions, radii, params, attrs=None):
+    def __init__(self, positions, radii, params, attrs=None, clump_id=None):
         self.params = dict(params)
         self.attrs = dict(attrs or {})
         set_threads(params["threads"], len(radii))
@@ -106,7 +106,10 @@ class LoadTest:
         self.pos0 = positions.copy()  # initial positions (n, 3) [m], input order
         t_setup = time.time()
         self.compat = bool(params["yade_compat"])
-        sc = self.sc = Scene(positions, radii, params, get_law(params["law"]))
+        #: (n,) the clump of each sphere, input order (-1: on its own), or None: spheres only (jcfpm.core.clumps)
+        self.clump_id = None if clump_id is None else np.asarray(clump_id, dtype=np.int64)
+        sc = self.sc = Scene(positions, radii, params, get_law(params["law"]), clump_id=self.clump_id,
+                             clump_discretization=int(self.attrs.get("clump_discretization", 0)))
         self.inv = np.empty(sc.n, dtype=np.int64)
         self.inv[sc.order] = np.arange(sc.n)
         self.setup(positions, radii)
@@ -270,7 +273,7 @@ class LoadTest:
             broken_tensile=bt, broken_shear=bs, stress_area=self.area, stress_area_method=self.area_note,
             gauge_length=self.h0, threads=numba.get_num_threads(),
             resumed_at_step=self.resumed_at, kinetic_energy_initial=self.ke0, jcfpm_version=__version__,
-            spheres_shed=int(getattr(self, "shed", 0)),
+            spheres_shed=int(getattr(self, "shed", 0)), n_clumps=len(sc.clump_ptr) - 1,
         )
         out_attrs.update(self.result_attrs())
         inv = self.inv
@@ -292,6 +295,9 @@ class LoadTest:
             bond_break_strain=lambda: strain_at_steps(sc.broken_step, hist), positions0=lambda: self.pos0,
         )
         final.update(self.final_arrays())
+        if len(sc.clump_ptr) > 1:  # the clump of each sphere (input order; -1: on its own), and the clumps' state
+            final.update(dict(clump_id=sc.clump_of[inv].astype(np.int32), clump_positions=sc.clump_pos.copy(),
+                              clump_orientations=sc.clump_ori.copy()))
         cracks, events, events_attrs, per_sphere = run_records(self)
         final.update(per_sphere)
         out_attrs.update(n_cracks=len(cracks["step"]), n_events=len(events["step"]))
@@ -327,6 +333,7 @@ class LoadTest:
         self.sc = Scene.from_checkpoint_state({k[6:]: v for k, v in arrays.items() if k.startswith("scene/")},
                                               {k[6:]: v for k, v in scalars.items() if k.startswith("scene.")},
                                               params, get_law(params["law"]))
+        self.clump_id = self.sc.clump_of[self.inv].astype(np.int64) if len(self.sc.clump_ptr) > 1 else None
         self.peak = float(self.peak)
         self.status = None
         self.resumed_at = int(self.sc.step)

@@ -184,10 +184,10 @@ class BrazilianSplitting(LoadTest):
                      "centre_tension": "Pa", "centre_compression": "Pa"}
     SCENE_SCALARS = ("diameter", "length", "size_note", "v_half", "n_strip_bottom", "n_strip_top")
 
-    def __init__(self, positions, radii, params, attrs=None):
+    def __init__(self, positions, radii, params, attrs=None, clump_id=None):
         positions = np.ascontiguousarray(positions, dtype=np.float64)
         radii = np.ascontiguousarray(radii, dtype=np.float64)
-        super().__init__(lay_on_side(positions, radii), radii, params, attrs)
+        super().__init__(lay_on_side(positions, radii), radii, params, attrs, clump_id=clump_id)
 
     def setup(self, positions, radii):
         sc = self.sc

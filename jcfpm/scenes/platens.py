@@ -50,6 +50,20 @@ def loaded_layers(pos, radius, factor=2.2):
     return bottom, top
 
 
+def whole_clumps(bottom, top, clump_id):
+    """The layers ``bottom``, ``top`` (boolean masks, input order) with every member of a clump that has a
+    member in them (a clump is driven as one body); ``clump_id`` None: spheres only."""
+    if clump_id is None:
+        return bottom, top
+    out = []
+    for mask in (bottom, top):
+        ids = np.unique(clump_id[mask & (clump_id >= 0)])
+        out.append(mask | (np.isin(clump_id, ids) & (clump_id >= 0)))
+    if np.any(out[0] & out[1]):
+        raise ValueError("a clump reaches into both loaded layers: the specimen is too short for its clumps")
+    return out[0], out[1]
+
+
 def approx_section_area(pos, radius, coord):
     """Yade's ``approxSectionArea(coord, axis=z)`` [m^2].
 
@@ -142,7 +156,7 @@ class PlatenTest(LoadTest):
 
     def setup(self, positions, radii):
         sc = self.sc
-        bottom, top = loaded_layers(positions, radii)
+        bottom, top = whole_clumps(*loaded_layers(positions, radii), self.clump_id)
         if not bottom.any() or not top.any():
             raise ValueError("no loaded layer found at one end of the specimen")
         if self.compat:

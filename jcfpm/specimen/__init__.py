@@ -38,6 +38,7 @@ import math
 
 import numpy as np
 
+from ..errors import InputError
 from .checks import MAX_OVERLAP, check_arguments, check_packing, specimen_attrs
 from .geometry import MAX_SPHERES, SHAPES, fuzz_radii
 from .hexagonal import hexagonal_lattice
@@ -70,7 +71,31 @@ def make_packing(method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter=0.
     return pos, rad, attrs
 
 
-__all__ = ["METHODS", "Method", "get_method", "make_packing",
+def make_clump_packing(method, radius, template, discretization=15, fuzz=0.0, seed=1, shape="cylinder",
+                       diameter=0.05, height=0.1, box=None):
+    """:func:`make_packing`, then every sphere replaced by a clump of ``template`` of its volume and the
+    overlaps relaxed (:mod:`jcfpm.specimen.clumps`; the rotations drawn from ``seed``).  Returns (member
+    positions (m, 3) [m], member radii (m,) [m], clump_id (m,), attrs): the sphere packing's attributes
+    (``n_particles`` now the members, ``n_clumps`` the clumps; the solid fraction that of the clumps'
+    volume, the spheres' they replaced) with ``clump_template``, ``clump_members``, ``clump_discretization``
+    and the relaxation's record."""
+    from .clumps import relax_clumps, replace_by_clumps
+
+    if isinstance(discretization, bool) or not isinstance(discretization, (int, np.integer)) or discretization < 1:
+        raise InputError(f"clump_discretization = {discretization!r}: must be an integer >= 1")
+    pos, rad, attrs = make_packing(method, radius, fuzz=fuzz, seed=seed, shape=shape, diameter=diameter,
+                                   height=height, box=box)
+    _, _, _, (lo, hi, _vol, _size) = check_arguments(method, radius, fuzz, seed, shape, diameter, height, box)
+    rng = np.random.default_rng([int(seed), 1])  # a stream of its own: the sphere packing stays the same
+    mpos, mrad, clump_id, info = replace_by_clumps(pos, rad, template, rng)
+    if info["clump_members"] > 1:
+        mpos, relax = relax_clumps(mpos, mrad, clump_id, shape, lo, hi)
+        info.update(relax)
+    attrs.update(info, n_clumps=int(len(rad)), n_particles=int(len(mrad)), clump_discretization=int(discretization))
+    return np.ascontiguousarray(mpos), np.ascontiguousarray(mrad), clump_id, attrs
+
+
+__all__ = ["METHODS", "make_clump_packing", "Method", "get_method", "make_packing",
            "SHAPES", "MAX_SPHERES", "MAX_OVERLAP", "check_arguments", "check_packing", "specimen_attrs",
            "fuzz_radii",
            "hexagonal_lattice", "PERI_SPHERES_IN_CELL", "periodic_cell", "random_dense_pack", "tile_cell",

@@ -52,12 +52,18 @@ def check_arguments(method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter
     return r, f, int(seed), (lo, hi, vol, size_attrs)
 
 
-def check_packing(positions, radii, attrs, source):
-    """Refuse packings with overlapping spheres (more than :data:`MAX_OVERLAP`) or spheres outside
-    their specimen (from ``attrs``: ``shape`` and its size); ``source`` names the packing."""
+def check_packing(positions, radii, attrs, source, clump_id=None):
+    """Refuse packings with overlapping spheres (more than :data:`MAX_OVERLAP`; two members of one clump may
+    overlap: ``clump_id`` (n,), -1 for a sphere on its own) or spheres outside their specimen (from ``attrs``:
+    ``shape`` and its size); ``source`` names the packing."""
     if len(radii) < 10:
         raise InputError(f"packing {source}: {len(radii)} spheres; a test needs at least 10")
+    if clump_id is not None and len(clump_id) != len(radii):
+        raise InputError(f"packing {source}: {len(clump_id)} clump ids for {len(radii)} spheres")
     pairs = cKDTree(positions).query_pairs(r=2.0 * float(radii.max()), output_type="ndarray")
+    if len(pairs) and clump_id is not None:
+        ca, cb = clump_id[pairs[:, 0]], clump_id[pairs[:, 1]]
+        pairs = pairs[(ca < 0) | (ca != cb)]
     if len(pairs):
         i, j = pairs[:, 0], pairs[:, 1]
         dist = np.linalg.norm(positions[j] - positions[i], axis=1)
