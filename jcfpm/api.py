@@ -13,19 +13,20 @@ from .specimen import check_packing, make_clump_packing, make_packing, specimen_
 
 
 def pack(out, method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter=0.05, height=0.1, box=None,
-         export_yade=None, clump=None, clump_discretization=15):
+         export_yade=None, clump=None, clump_discretization=15, grading=None):
     """Generate a packing and write it to ``out`` (HDF5); returns its attributes.  ``clump``: a clump template
     (:func:`jcfpm.specimen.clumps.read_template`: a name or a file): every sphere replaced by a clump of its
     volume, the overlaps then relaxed (:func:`jcfpm.specimen.make_clump_packing`); ``clump_discretization``:
-    the grid on which each clump's mass and inertia are integrated at simulation time."""
+    the grid on which each clump's mass and inertia are integrated at simulation time; ``grading``: ``(sizes
+    [m], passing [-])`` of a grading curve (:mod:`jcfpm.specimen.grading`), ``radius`` then None."""
     box = tuple(box) if box is not None else None
     if clump is not None:
         pos, rad, clump_id, attrs = make_clump_packing(method, radius, clump, clump_discretization, fuzz=fuzz,
                                                        seed=seed, shape=shape, diameter=diameter, height=height,
-                                                       box=box)
+                                                       box=box, grading=grading)
     else:
         pos, rad, attrs = make_packing(method, radius, fuzz=fuzz, seed=seed, shape=shape, diameter=diameter,
-                                       height=height, box=box)
+                                       height=height, box=box, grading=grading)
         clump_id = None
     io.write_packing(out, pos, rad, attrs, clump_id=clump_id)
     if export_yade:

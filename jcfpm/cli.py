@@ -25,9 +25,28 @@ def _fmt_mpa(pa):
 def cmd_pack(a):
     from .api import pack
 
+    grading = None
+    if a.grading and a.fuller is not None:
+        raise InputError("--grading and --fuller: give one")
+    if a.grading or a.fuller is not None:
+        from .specimen.grading import fuller, read_grading
+
+        if a.radius is not None:
+            raise InputError("--radius and a grading (--grading, --fuller): give one; a graded packing's radii "
+                             "come from its curve")
+        if a.fuller is not None:
+            if a.d_max is None or a.d_min is None:
+                raise InputError("--fuller Q needs --d-max and --d-min, the largest and smallest diameters [m]")
+            grading = fuller(a.fuller, a.d_max, a.d_min)
+        else:
+            grading = read_grading(a.grading)
+    elif a.radius is None:
+        raise InputError("--radius [m] is required (or a grading: --grading FILE, --fuller Q --d-max D --d-min d)")
+    elif a.d_max is not None or a.d_min is not None:
+        raise InputError("--d-max/--d-min belong to --fuller")
     attrs = pack(a.out, a.method, a.radius, fuzz=a.fuzz, seed=a.seed, shape=a.shape, diameter=a.diameter,
                  height=a.height, box=a.box, export_yade=a.export_yade, clump=a.clump,
-                 clump_discretization=a.clump_discretization)
+                 clump_discretization=a.clump_discretization, grading=grading)
     what = (f"{attrs['n_clumps']} clumps ({attrs['clump_template']}, {attrs['n_particles']} spheres)"
             if a.clump else f"{attrs['n_particles']} spheres")
     print(f"{a.out}: {what}, solid fraction {100 * attrs['solid_fraction']:.2f} %")
@@ -280,7 +299,9 @@ EXAMPLES = {
   jcfpm pack --radius 1.25e-3 --out pack.h5                      # the thesis cylinder, 50 x 100 mm
   jcfpm pack --method hexagonal --radius 1e-3 --shape box --box 0.01 0.01 0.02 --out hex.h5
   jcfpm pack --radius 1.25e-3 --fuzz 0.2 --seed 2 --out fuzz.h5 --export-yade fuzz.txt
-  jcfpm pack --radius 1.25e-3 --clump dimer --out dimers.h5          # every sphere a dimer of its volume""",
+  jcfpm pack --radius 1.25e-3 --clump dimer --out dimers.h5          # every sphere a dimer of its volume
+  jcfpm pack --fuller 0.5 --d-max 4e-3 --d-min 1e-3 --out fuller.h5   # graded: Fuller's curve, 1-4 mm
+  jcfpm pack --grading sieve.csv --out graded.h5                      # graded: a sieve table""",
     "simulate": """examples:
   jcfpm simulate --packing pack.h5 --out run.h5                   # uniaxial compression, thesis parameters
   jcfpm simulate --packing pack.h5 --scene tension --out uts.h5   # direct tension
@@ -330,7 +351,7 @@ def build_parser():
                        description="Generate a sphere packing of a cylinder or box specimen (jcfpm.specimen).")
     s.add_argument("--method", choices=list(METHODS), default="random",
                    help="generator: " + ", ".join(f"{k} = {v.summary}" for k, v in METHODS.items()))
-    s.add_argument("--radius", type=float, required=True, help="sphere radius [m]")
+    s.add_argument("--radius", type=float, default=None, help="sphere radius [m] (mean radius with --fuzz)")
     s.add_argument("--fuzz", type=float, default=0.0, help="relative radius spread: R (1 ± fuzz) [-]")
     s.add_argument("--seed", type=int, default=1, help="random seed")
     s.add_argument("--shape", choices=["cylinder", "box"], default="cylinder", help="specimen shape")
@@ -339,6 +360,13 @@ def build_parser():
     s.add_argument("--box", type=float, nargs=3, metavar=("LX", "LY", "LZ"), help="box size [m] (--shape box)")
     s.add_argument("--out", required=True, help="output packing file (HDF5)")
     s.add_argument("--export-yade", metavar="FILE", help="also write a Yade SpherePack text file")
+    s.add_argument("--grading", metavar="FILE", default=None,
+                   help="a graded packing (method random): a sieve table, CSV 'size [m],passing [-]' (diameters, "
+                        "cumulative fraction by mass from 0 at d_min to 1 at d_max), instead of --radius")
+    s.add_argument("--fuller", type=float, default=None, metavar="Q",
+                   help="a graded packing on Fuller's curve P = (d/d_max)^Q, cut at --d-min (Q about 0.5)")
+    s.add_argument("--d-max", type=float, default=None, metavar="D", help="--fuller: largest diameter [m]")
+    s.add_argument("--d-min", type=float, default=None, metavar="d", help="--fuller: smallest diameter [m]")
     s.add_argument("--clump", metavar="TEMPLATE", default=None,
                    help="replace every sphere by a rigid clump of the same volume (Yade's replaceByClumps): "
                         "sphere, dimer, trimer, tetrahedron, or a file of 'x y z r' member lines")

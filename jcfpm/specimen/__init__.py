@@ -48,7 +48,7 @@ from .statistics import coordination, max_overlap, max_overlap_periodic, radius_
 
 
 def make_packing(method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter=0.05, height=0.1,
-                 box=None):
+                 box=None, grading=None):
     """Generate a packing of the specimen.
 
     method : a name in :data:`METHODS` ("random" | "relaxed" | "hexagonal" | "rsa"); radius : mean
@@ -58,21 +58,51 @@ def make_packing(method, radius, fuzz=0.0, seed=1, shape="cylinder", diameter=0.
     Returns (positions (n, 3) float64 [m], radii (n,) float64 [m], attrs dict) where attrs
     holds every argument, the specimen size, ``solid_fraction`` [-], ``n_particles`` and
     method-specific entries.  Raises :class:`jcfpm.errors.InputError` on bad arguments.
+
+    grading : ``(sizes [m], passing [-])``, a grading curve (:mod:`jcfpm.specimen.grading`: a sieve table or
+    Fuller's curve) for a method that takes one (``random``): the cell's radii at its quantiles, ``radius``
+    ignored (give None) and recorded as the grading's number-mean radius, ``fuzz`` 0; the curve goes into
+    the attributes (``grading_sizes``, ``grading_passing``, ``d_min``, ``d_max``).
     """
+    unit_radii = None
+    grading_attrs = {}
+    if grading is not None:
+        from .grading import check_grading, grading_radii, mean_radius
+
+        if not METHODS.get(method, METHODS["random"]).graded:
+            graded = [k for k, m in METHODS.items() if m.graded]
+            raise InputError(f"method = {method!r}: takes no grading (methods that do: {', '.join(graded)})")
+        if radius is not None:
+            raise InputError("radius and a grading: give one (a graded packing's radii come from its curve)")
+        if fuzz:
+            raise InputError(f"fuzz = {fuzz!r}: must be 0 with a grading (the curve sets the radii)")
+        sizes, passing = check_grading(*grading)
+        radius = mean_radius(sizes, passing)
+        from .random import PERI_SPHERES_IN_CELL as n_cell
+
+        unit_radii = grading_radii(sizes, passing, n_cell) / radius
+        grading_attrs = dict(grading_sizes=sizes.tolist(), grading_passing=passing.tolist(), d_min=float(sizes[0]),
+                             d_max=float(sizes[-1]), radius_max=float(sizes[-1] / 2))
+        check_arguments(method, float(sizes[-1] / 2), 0.0, seed, shape, diameter, height, box)  # the largest fits
     r, f, seed, (lo, hi, vol, size_attrs) = check_arguments(method, radius, fuzz, seed, shape, diameter,
                                                             height, box)
-    pos, rad, extra = METHODS[method].generate(r, f, np.random.default_rng(seed), shape, lo, hi, vol)
+    rng = np.random.default_rng(seed)
+    if unit_radii is None:
+        pos, rad, extra = METHODS[method].generate(r, f, rng, shape, lo, hi, vol)
+    else:
+        pos, rad, extra = METHODS[method].generate(r, f, rng, shape, lo, hi, vol, unit_radii=unit_radii)
     pos = np.ascontiguousarray(pos, dtype=np.float64)
     rad = np.ascontiguousarray(rad, dtype=np.float64)
     attrs = dict(generator=method, radius=r, fuzz=f, seed=seed, shape=shape, **size_attrs,
                  specimen_volume=vol, solid_fraction=float(np.sum(4.0 / 3.0 * math.pi * rad ** 3) / vol),
                  n_particles=int(len(rad)))
     attrs.update(extra)
+    attrs.update(grading_attrs)
     return pos, rad, attrs
 
 
 def make_clump_packing(method, radius, template, discretization=15, fuzz=0.0, seed=1, shape="cylinder",
-                       diameter=0.05, height=0.1, box=None):
+                       diameter=0.05, height=0.1, box=None, grading=None):
     """:func:`make_packing`, then every sphere replaced by a clump of ``template`` of its volume and the
     overlaps relaxed (:mod:`jcfpm.specimen.clumps`; the rotations drawn from ``seed``).  Returns (member
     positions (m, 3) [m], member radii (m,) [m], clump_id (m,), attrs): the sphere packing's attributes
@@ -84,8 +114,9 @@ def make_clump_packing(method, radius, template, discretization=15, fuzz=0.0, se
     if isinstance(discretization, bool) or not isinstance(discretization, (int, np.integer)) or discretization < 1:
         raise InputError(f"clump_discretization = {discretization!r}: must be an integer >= 1")
     pos, rad, attrs = make_packing(method, radius, fuzz=fuzz, seed=seed, shape=shape, diameter=diameter,
-                                   height=height, box=box)
-    _, _, _, (lo, hi, _vol, _size) = check_arguments(method, radius, fuzz, seed, shape, diameter, height, box)
+                                   height=height, box=box, grading=grading)
+    _, _, _, (lo, hi, _vol, _size) = check_arguments(method, attrs["radius"], fuzz, seed, shape, diameter, height,
+                                                     box)
     rng = np.random.default_rng([int(seed), 1])  # a stream of its own: the sphere packing stays the same
     mpos, mrad, clump_id, info = replace_by_clumps(pos, rad, template, rng)
     if info["clump_members"] > 1:

@@ -27,10 +27,12 @@ class Method(NamedTuple):
     """What it is, in a few words (``jcfpm pack --help``)."""
     one_radius: str = ""
     """Non-empty for a mono-disperse method: fuzz must be 0, and this says why."""
+    graded: bool = False
+    """The method takes a grading: ``generate(..., unit_radii=...)`` (:mod:`jcfpm.specimen.grading`)."""
 
 
 METHODS = {
-    "random": Method(random.generate, "Yade's randomDensePack (tiled periodic cell)"),
+    "random": Method(random.generate, "Yade's randomDensePack (tiled periodic cell)", graded=True),
     "relaxed": Method(relaxed.generate, "one untiled periodic cell"),
     "hexagonal": Method(hexagonal.generate, "Yade's regularHexa", one_radius="a regular lattice has one radius"),
     "rsa": Method(rsa.generate, "random sequential addition"),

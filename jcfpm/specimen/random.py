@@ -73,22 +73,29 @@ PERI_MAX_TRY = 1000
 
 
 def periodic_cell(radius, fuzz, rng, dims, spheres_in_cell=PERI_SPHERES_IN_CELL,
-                  max_iter=PERI_MAX_ITER, trace_rows=None):
+                  max_iter=PERI_MAX_ITER, trace_rows=None, unit_radii=None):
     """Yade ``randomDensePack``'s periodic cell, compacted (see module doc).
 
     dims : (3,) size of the specimen's bounding box [m]: the cell takes its proportions.
     Returns (positions (n, 3) in [0, L) [m], radii (n,) [m], L (3,) [m], info dict).  The cell
     is computed in units of the mean radius and scaled, so for a given seed, fuzz and
-    specimen proportions it is the same cell at every radius.
+    specimen proportions it is the same cell at every radius.  ``unit_radii``: the cell's radii over
+    ``radius``, largest first (a graded packing, :func:`jcfpm.specimen.grading.grading_radii`; ``fuzz`` is then
+    0): the cloud's cell from their volume, its smallest side 8 of the largest radius.
     """
     dims = np.asarray(dims, dtype=np.float64)
-    n = int(spheres_in_cell)
+    n = int(spheres_in_cell) if unit_radii is None else len(unit_radii)
     if n < 2:
         raise InputError(f"spheres_in_cell = {spheres_in_cell!r}: must be an integer >= 2")
     beta, gam = dims[1] / dims[0], dims[2] / dims[0]
-    x1 = (n / PERI_CLOUD_FRACTION * 4.0 / 3.0 * math.pi / (beta * gam)) ** (1.0 / 3.0)
-    length = np.maximum(np.array([x1, beta * x1, gam * x1]), PERI_MIN_CELL * (1.0 + fuzz))
-    rad = fuzz_radii(1.0, fuzz, n)
+    if unit_radii is None:
+        x1 = (n / PERI_CLOUD_FRACTION * 4.0 / 3.0 * math.pi / (beta * gam)) ** (1.0 / 3.0)
+        length = np.maximum(np.array([x1, beta * x1, gam * x1]), PERI_MIN_CELL * (1.0 + fuzz))
+        rad = fuzz_radii(1.0, fuzz, n)
+    else:
+        rad = np.ascontiguousarray(unit_radii, dtype=np.float64)
+        x1 = (float(np.sum(rad ** 3)) / PERI_CLOUD_FRACTION * 4.0 / 3.0 * math.pi / (beta * gam)) ** (1.0 / 3.0)
+        length = np.maximum(np.array([x1, beta * x1, gam * x1]), PERI_MIN_CELL * float(rad.max()))
     pos = np.zeros((n, 3))
     k, t, full, drawn = 0, 0, False, 0
     cand = np.empty((0, 3))
@@ -138,18 +145,20 @@ def tile_cell(cell_pos, cell_rad, cell_length, lo, hi):
     return pos, rad, count
 
 
-def random_dense_pack(radius, fuzz, rng, shape, lo, hi, spheres_in_cell=PERI_SPHERES_IN_CELL):
-    """Yade's ``randomDensePack``: periodic cell, tiled, clipped (module doc).
+def random_dense_pack(radius, fuzz, rng, shape, lo, hi, spheres_in_cell=PERI_SPHERES_IN_CELL, unit_radii=None):
+    """Yade's ``randomDensePack``: periodic cell, tiled, clipped (module doc); ``unit_radii``: a graded
+    cell's radii over ``radius`` (:func:`periodic_cell`).
 
     Returns (positions (n, 3) [m], radii (n,) [m], info dict) of the spheres inside the specimen,
     in tiling order.
     """
-    est = 0.55 * float(np.prod(hi - lo)) / (4.0 / 3.0 * math.pi * radius ** 3 * (1.0 + fuzz * fuzz))
+    mean_r3 = (1.0 + fuzz * fuzz) if unit_radii is None else float(np.mean(np.asarray(unit_radii) ** 3))
+    est = 0.55 * float(np.prod(hi - lo)) / (4.0 / 3.0 * math.pi * radius ** 3 * mean_r3)
     if est > MAX_SPHERES:
         raise InputError(
             f"radius = {radius}: the tiled cells would hold about {int(est)} spheres "
             f"(limit {MAX_SPHERES}); use a larger radius or a smaller specimen")
-    cpos, crad, clen, info = periodic_cell(radius, fuzz, rng, hi - lo, spheres_in_cell)
+    cpos, crad, clen, info = periodic_cell(radius, fuzz, rng, hi - lo, spheres_in_cell, unit_radii=unit_radii)
     n_tiles = int(np.prod(np.maximum(np.ceil((hi - lo) / clen), 1)))
     if n_tiles * len(crad) > MAX_SPHERES:
         raise InputError(
@@ -161,11 +170,11 @@ def random_dense_pack(radius, fuzz, rng, shape, lo, hi, spheres_in_cell=PERI_SPH
     return pos[keep], rad[keep], info
 
 
-def generate(radius, fuzz, rng, shape, lo, hi, vol):
+def generate(radius, fuzz, rng, shape, lo, hi, vol, unit_radii=None):
     """The registry's entry (:data:`jcfpm.specimen.METHODS`): :func:`random_dense_pack` with
-    :data:`PERI_SPHERES_IN_CELL` spheres in the cell, in spatial order.  Returns (positions,
-    radii, method attrs)."""
-    pos, rad, info = random_dense_pack(radius, fuzz, rng, shape, lo, hi, PERI_SPHERES_IN_CELL)
+    :data:`PERI_SPHERES_IN_CELL` spheres in the cell (or the graded cell's ``unit_radii``), in spatial order.
+    Returns (positions, radii, method attrs)."""
+    pos, rad, info = random_dense_pack(radius, fuzz, rng, shape, lo, hi, PERI_SPHERES_IN_CELL, unit_radii)
     if len(rad):
         o = spatial_order(pos, rad, lo, hi)
         pos, rad = pos[o], rad[o]
