@@ -11,11 +11,14 @@ packing itself also runs in jcfpm, for the shape's effect and for the cost per m
 Yade's strain is the strainer's (the first layer clumps' centres, length L0); jcfpm's gauge is the first
 layer member's, so its strains are put on Yade's gauge (times h0 / L0) before the curves are compared.  Per
 run: E (secant 10-50 % of the peak), UCS, the strain at peak and at the first reach of 95 % of it, bonds,
-mass and inertia of the clumps, wall time.  Writes ``benchmarks/results/yade_clumps.json`` and ``.md``.  Runs
+mass and inertia of the clumps, wall time.  Both codes run at every time-step factor of ``--dt`` (Yade's
+``O.dt = f PWaveTimeStep()``, jcfpm's ``dt_safety``): a change of the time step moves only the crack sequence,
+so each code's spread over them is its own noise, against which their difference is read.  Writes ``benchmarks/results/yade_clumps.json`` and ``.md``.  Runs
 are kept in ``--work`` and skipped when their output is there.  Skips with one line where ``yade`` is not on
 PATH.
 
-    python benchmarks/yade_clumps.py [--templates dimer trimer tetrahedron] [--seeds 1 2] [--jobs 2] [--work DIR]
+    python benchmarks/yade_clumps.py [--templates dimer trimer tetrahedron] [--seeds 1 2] [--dt 0.8 0.79 0.78]
+           [--jobs 2] [--work DIR]
 """
 from __future__ import annotations
 
@@ -58,28 +61,34 @@ def make_packing(work, template, seed, a):
     return h5, txt
 
 
-def run_jcfpm(h5, out):
+def run_jcfpm(h5, out, dt=0.8):
     if not out.exists():
         subprocess.run([sys.executable, "-m", "jcfpm", "simulate", "--packing", str(h5), "--out", str(out),
                         "--param", "yade_compat=true", "--param", "threads=1", "--param", "record_every=100",
-                        "--quiet"], check=True, capture_output=True)
+                        "--param", f"dt_safety={dt}", "--quiet"], check=True, capture_output=True)
     from jcfpm.io import read_run
 
     r = read_run(out)
     return r["attrs"], r["history"]
 
 
-def run_yade(txt, area, out, a):
+def run_yade(txt, area, out, a, dt=0.8):
     if not out.exists():
         log = out.with_suffix(".log")
         with open(log, "w") as fh:
             subprocess.run(["yade", "-n", "-j1", "-x", str(SCENE), f"pack={txt}", f"area={area!r}",
-                            f"disc={a.discretization}", f"out={out}", "recper=100"], check=True, stdout=fh,
-                           stderr=subprocess.STDOUT)
+                            f"disc={a.discretization}", f"out={out}", "recper=100", f"dts={dt}"], check=True,
+                           stdout=fh, stderr=subprocess.STDOUT)
     return json.loads(out.read_text())
 
 
+def _tag(dt):
+    return "" if dt == 0.8 else f"_dt{dt:g}"
+
+
 def one(work, template, seed, a):
+    """Both codes at every time-step factor of ``--dt`` on one packing: their metrics per dt, each code's mean
+    and spread over the dt (its own noise), the difference of the means."""
     import numpy as np
 
     from jcfpm.io import read_clumps, read_packing
@@ -87,44 +96,62 @@ def one(work, template, seed, a):
     from jcfpm.scenes import get_scene
 
     h5, txt = make_packing(work, template, seed, a)
-    ja, jh = run_jcfpm(h5, work / f"{template}_s{seed}_jcfpm.h5")
+    runs = {}
+    for dt in a.dt:
+        ja, jh = run_jcfpm(h5, work / f"{template}_s{seed}_jcfpm{_tag(dt)}.h5", dt)
+        runs[dt] = (ja, jh)
+    ja = runs[a.dt[0]][0]
     row = dict(template=template, seed=seed, n_spheres=int(ja["n_particles"]), n_clumps=int(ja["n_clumps"]),
                bonds=int(ja["n_bonds_initial"]), jcfpm_steps=int(ja["steps"]), jcfpm_wall_s=float(ja["wall_time_s"]),
                jcfpm_member_steps_per_s=float(ja["particle_steps_per_s"]))
     if template == "none":
-        row["jcfpm"] = metrics(np.asarray(jh["strain"]), np.asarray(jh["stress"]))
+        row["jcfpm"] = metrics(np.asarray(runs[a.dt[0]][1]["strain"]), np.asarray(runs[a.dt[0]][1]["stress"]))
         return row
-    y = run_yade(txt, float(ja["stress_area"]), work / f"{template}_s{seed}_yade.json", a)
-    eps = np.asarray(jh["strain"]) * float(ja["gauge_length"]) / float(y["L0_m"])  # on Yade's gauge
-    row["jcfpm"] = metrics(eps, np.asarray(jh["stress"]))
-    row["yade"] = metrics(np.asarray(y["history"]["strain"]), np.asarray(y["history"]["stress"]))
+    per = {"jcfpm": {}, "yade": {}}
+    for dt in a.dt:
+        jat, jht = runs[dt]
+        y = run_yade(txt, float(ja["stress_area"]), work / f"{template}_s{seed}_yade{_tag(dt)}.json", a, dt)
+        eps = np.asarray(jht["strain"]) * float(jat["gauge_length"]) / float(y["L0_m"])  # on Yade's gauge
+        per["jcfpm"][dt] = metrics(eps, np.asarray(jht["stress"]))
+        per["yade"][dt] = metrics(np.asarray(y["history"]["strain"]), np.asarray(y["history"]["stress"]))
+    row["per_dt"] = {code: {f"{dt:g}": m for dt, m in d.items()} for code, d in per.items()}
+    for code in ("jcfpm", "yade"):
+        keys = per[code][a.dt[0]]
+        row[code] = {k: float(np.mean([per[code][dt][k] for dt in a.dt])) for k in keys}
+        row[code + "_spread"] = {k: float(np.ptp([per[code][dt][k] for dt in a.dt]) / row[code][k]) for k in keys}
     row["diff"] = {k: row["jcfpm"][k] / row["yade"][k] - 1.0 for k in row["yade"]}
     pos, rad, attrs = read_packing(h5)
     t = get_scene("uniaxial")(pos, rad, validate_params({"yade_compat": True}), attrs, clump_id=read_clumps(h5))
-    row.update(yade_bonds=int(y["bonds_initial"]), yade_steps=int(y["steps"]), yade_wall_s=float(y["wall_s"]),
-               clump_mass_rel_diff=float(t.sc.clump_mass.sum() / y["clump_mass_kg"] - 1.0),
-               clump_inertia_rel_diff=float(t.sc.clump_inertia.sum() / y["clump_inertia_sum"] - 1.0))
+    y = json.loads((work / f"{template}_s{seed}_yade.json").read_text()) if 0.8 in a.dt else None
+    row.update(yade_bonds=int(y["bonds_initial"]) if y else None, yade_steps=int(y["steps"]) if y else None,
+               yade_wall_s=float(y["wall_s"]) if y else None,
+               clump_mass_rel_diff=float(t.sc.clump_mass.sum() / y["clump_mass_kg"] - 1.0) if y else None,
+               clump_inertia_rel_diff=float(t.sc.clump_inertia.sum() / y["clump_inertia_sum"] - 1.0) if y else None)
     return row
 
 
-def table(rows):
-    out = ["| packing | seed | clumps (members) | bonds jcfpm / Yade | E jcfpm / Yade [GPa] (diff) | UCS [MPa] (diff) | "
-           "strain at peak (diff) | strain at 95 % of the peak (diff) | mass, inertia diff |",
-           "|---|---|---|---|---|---|---|---|---|"]
+def table(rows, dts):
+    n = len(dts)
+    out = [f"Each code's mean over the {n} time-step factors {', '.join(f'{d:g}' for d in dts)} (its spread over them, "
+           "max - min over the mean, in brackets); the difference is jcfpm's mean over Yade's.", "",
+           "| packing | seed | clumps (members) | bonds jcfpm / Yade | E jcfpm / Yade [GPa] | diff | UCS jcfpm / Yade [MPa] | "
+           "diff | strain at peak jcfpm / Yade | diff | strain at 95 % of the peak | diff | mass, inertia diff |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if "yade" not in r:
             j = r["jcfpm"]
             out.append(f"| spheres | {r['seed']} | {r['n_spheres']} spheres | {r['bonds']} / - | "
-                       f"{j['young_modulus'] / 1e9:.2f} / - | {j['ucs'] / 1e6:.2f} / - | {j['strain_at_peak']:.5f} | "
-                       f"{j['strain_at_95pct']:.5f} | - |")
+                       f"{j['young_modulus'] / 1e9:.2f} | - | {j['ucs'] / 1e6:.2f} | - | {j['strain_at_peak']:.5f} | - | "
+                       f"{j['strain_at_95pct']:.5f} | - | - |")
             continue
-        j, y, d = r["jcfpm"], r["yade"], r["diff"]
+        j, y, d, js, ys = r["jcfpm"], r["yade"], r["diff"], r["jcfpm_spread"], r["yade_spread"]
+
+        def cell(k, scale, fmt):
+            return (f"{j[k] / scale:{fmt}} ({100 * js[k]:.1f} %) / {y[k] / scale:{fmt}} ({100 * ys[k]:.1f} %) | "
+                    f"{100 * d[k]:+.2f} %")
         out.append(f"| {r['template']} | {r['seed']} | {r['n_clumps']} ({r['n_spheres']}) | {r['bonds']} / {r['yade_bonds']} | "
-                   f"{j['young_modulus'] / 1e9:.2f} / {y['young_modulus'] / 1e9:.2f} ({100 * d['young_modulus']:+.2f} %) | "
-                   f"{j['ucs'] / 1e6:.2f} / {y['ucs'] / 1e6:.2f} ({100 * d['ucs']:+.2f} %) | "
-                   f"{j['strain_at_peak']:.5f} / {y['strain_at_peak']:.5f} ({100 * d['strain_at_peak']:+.1f} %) | "
-                   f"{j['strain_at_95pct']:.5f} / {y['strain_at_95pct']:.5f} ({100 * d['strain_at_95pct']:+.1f} %) | "
-                   f"{r['clump_mass_rel_diff']:.1e}, {r['clump_inertia_rel_diff']:.1e} |")
+                   f"{cell('young_modulus', 1e9, '.2f')} | {cell('ucs', 1e6, '.2f')} | {cell('strain_at_peak', 1, '.5f')} | "
+                   f"{cell('strain_at_95pct', 1, '.5f')} | {r['clump_mass_rel_diff']:.1e}, {r['clump_inertia_rel_diff']:.1e} |")
     return "\n".join(out)
 
 
@@ -136,6 +163,8 @@ def main(argv=None):
     ap.add_argument("--diameter", type=float, default=0.025, help="cylinder diameter [m]")
     ap.add_argument("--height", type=float, default=0.05, help="cylinder height [m]")
     ap.add_argument("--discretization", type=int, default=15, help="grid cells across a clump [-]")
+    ap.add_argument("--dt", nargs="+", type=float, default=[0.8, 0.79, 0.78],
+                    help="time-step safety factors, both codes (the first must be 0.8: the mass check reads its run)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--work", default="/tmp/jcfpm_yade_clumps")
     ap.add_argument("--out", default=str(RESULTS / "yade_clumps"))
@@ -152,8 +181,8 @@ def main(argv=None):
                specimen=dict(diameter=a.diameter, height=a.height, radius=a.radius, discretization=a.discretization),
                rows=rows)
     Path(a.out + ".json").write_text(json.dumps(res, indent=1))
-    Path(a.out + ".md").write_text(table(rows) + "\n")
-    print(table(rows))
+    Path(a.out + ".md").write_text(table(rows, a.dt) + "\n")
+    print(table(rows, a.dt))
     return 0
 
 

@@ -210,6 +210,18 @@ def rotate(q, v0, v1, v2):
 
 
 @njit(inline="always", **JIT_FLAGS)
+def _rot(w, ux, uy, uz, v0, v1, v2):
+    """:func:`rotate` on the quaternion's four scalars."""
+    tx = uy * v2 - uz * v1
+    ty = uz * v0 - ux * v2
+    tz = ux * v1 - uy * v0
+    tx += tx
+    ty += ty
+    tz += tz
+    return (v0 + w * tx + (uy * tz - uz * ty), v1 + w * ty + (uz * tx - ux * tz), v2 + w * tz + (ux * ty - uy * tx))
+
+
+@njit(inline="always", **JIT_FLAGS)
 def rotate_back(q, v0, v1, v2):
     """``conj(q) v``: a global vector in the clump's principal frame."""
     w, ux, uy, uz = q[0], -q[1], -q[2], -q[3]
@@ -242,7 +254,8 @@ def clump_step(ptr, mem, rel, cpos, cvel, cangvel, cangmom, cori, cmass, cinerti
     """One leapfrog step of every clump from its members' forces ``f``, ``t`` (n, 3) (module docstring), the
     members then put where the clump carries them.  Returns the two largest squared displacements of a member
     since ``pos_ref`` (as :func:`jcfpm.core.integrate.leapfrog`).  Each clump is one thread's, its members
-    summed in member order: the same bits at any thread count."""
+    summed in member order: the same bits at any thread count.  Scalars only inside the loop (no array is
+    allocated per clump)."""
     nc = ptr.shape[0] - 1
     d_first = np.zeros(nc)
     d_second = np.zeros(nc)
@@ -250,9 +263,16 @@ def clump_step(ptr, mem, rel, cpos, cvel, cangvel, cangmom, cori, cmass, cinerti
         X0 = cpos[c, 0]
         X1 = cpos[c, 1]
         X2 = cpos[c, 2]
-        F = np.zeros(3)
-        T = np.zeros(3)
-        q0 = cori[c]
+        qw = cori[c, 0]  # the orientation as scalars (no array view per clump)
+        qx = cori[c, 1]
+        qy = cori[c, 2]
+        qz = cori[c, 3]
+        F0 = 0.0
+        F1 = 0.0
+        F2 = 0.0
+        T0 = 0.0
+        T1 = 0.0
+        T2 = 0.0
         for e in range(ptr[c], ptr[c + 1]):
             i = mem[e]
             fx = f[i, 0]
@@ -263,62 +283,74 @@ def clump_step(ptr, mem, rel, cpos, cvel, cangvel, cangmom, cori, cmass, cinerti
                 fy += f_ext[i, 1]
                 fz += f_ext[i, 2]
             # the member's arm where the clump put it (leapfrog has since moved the member as a free sphere)
-            rx, ry, rz = rotate(q0, rel[e, 0], rel[e, 1], rel[e, 2])
-            F[0] += fx
-            F[1] += fy
-            F[2] += fz
-            T[0] += t[i, 0] + (ry * fz - rz * fy)
-            T[1] += t[i, 1] + (rz * fx - rx * fz)
-            T[2] += t[i, 2] + (rx * fy - ry * fx)
+            rx, ry, rz = _rot(qw, qx, qy, qz, rel[e, 0], rel[e, 1], rel[e, 2])
+            F0 += fx
+            F1 += fy
+            F2 += fz
+            T0 += t[i, 0] + (ry * fz - rz * fy)
+            T1 += t[i, 1] + (rz * fx - rx * fz)
+            T2 += t[i, 2] + (rx * fy - ry * fx)
         m = cmass[c]
-        for k in range(3):  # translation: the sphere's rule
-            if cfixed[c, k] == 0:
-                v0 = cvel[c, k]
-                cvel[c, k] = v0 + dt * _damped2nd(F[k] / m, v0, dt, damping)
+        if cfixed[c, 0] == 0:  # translation: the sphere's rule
+            cvel[c, 0] = cvel[c, 0] + dt * _damped2nd(F0 / m, cvel[c, 0], dt, damping)
+        if cfixed[c, 1] == 0:
+            cvel[c, 1] = cvel[c, 1] + dt * _damped2nd(F1 / m, cvel[c, 1], dt, damping)
+        if cfixed[c, 2] == 0:
+            cvel[c, 2] = cvel[c, 2] + dt * _damped2nd(F2 / m, cvel[c, 2], dt, damping)
         cpos[c, 0] = X0 + dt * cvel[c, 0]
         cpos[c, 1] = X1 + dt * cvel[c, 1]
         cpos[c, 2] = X2 + dt * cvel[c, 2]
-        q = cori[c]
         blocked = cfixed[c, 3] != 0 or cfixed[c, 4] != 0 or cfixed[c, 5] != 0
         if casph[c] != 0 and not blocked:  # Fincham 1992 (Yade's leapfrogAsphericalRotate)
-            for k in range(3):
-                wk = cangvel[c, k]
-                s = T[k] * wk
-                T[k] *= 1.0 - damping if s > 0.0 else (1.0 + damping if s < 0.0 else 1.0)
+            s = T0 * cangvel[c, 0]
+            T0 *= 1.0 - damping if s > 0.0 else (1.0 + damping if s < 0.0 else 1.0)
+            s = T1 * cangvel[c, 1]
+            T1 *= 1.0 - damping if s > 0.0 else (1.0 + damping if s < 0.0 else 1.0)
+            s = T2 * cangvel[c, 2]
+            T2 *= 1.0 - damping if s > 0.0 else (1.0 + damping if s < 0.0 else 1.0)
             I0 = cinertia[c, 0]
             I1 = cinertia[c, 1]
             I2 = cinertia[c, 2]
-            ln0 = cangmom[c, 0] + dt / 2.0 * T[0]
-            ln1 = cangmom[c, 1] + dt / 2.0 * T[1]
-            ln2 = cangmom[c, 2] + dt / 2.0 * T[2]
-            b0, b1, b2 = rotate_back(q, ln0, ln1, ln2)
-            d0, d1, d2, d3 = _dot_q(b0 / I0, b1 / I1, b2 / I2, q)
-            qh = np.empty(4)
-            qh[0] = q[0] + dt / 2.0 * d0
-            qh[1] = q[1] + dt / 2.0 * d1
-            qh[2] = q[2] + dt / 2.0 * d2
-            qh[3] = q[3] + dt / 2.0 * d3
-            cangmom[c, 0] += dt * T[0]
-            cangmom[c, 1] += dt * T[1]
-            cangmom[c, 2] += dt * T[2]
-            h0, h1, h2 = rotate_back(q, cangmom[c, 0], cangmom[c, 1], cangmom[c, 2])
+            b0, b1, b2 = _rot(qw, -qx, -qy, -qz, cangmom[c, 0] + dt / 2.0 * T0, cangmom[c, 1] + dt / 2.0 * T1,
+                              cangmom[c, 2] + dt / 2.0 * T2)
+            v0 = b0 / I0
+            v1 = b1 / I1
+            v2 = b2 / I2
+            d0 = (-qx * v0 - qy * v1 - qz * v2) / 2  # Yade's DotQ(angVel, Q)
+            d1 = (qw * v0 - qz * v1 + qy * v2) / 2
+            d2 = (qz * v0 + qw * v1 - qx * v2) / 2
+            d3 = (-qy * v0 + qx * v1 + qw * v2) / 2
+            qh0 = qw + dt / 2.0 * d0
+            qh1 = qx + dt / 2.0 * d1
+            qh2 = qy + dt / 2.0 * d2
+            qh3 = qz + dt / 2.0 * d3
+            cangmom[c, 0] += dt * T0
+            cangmom[c, 1] += dt * T1
+            cangmom[c, 2] += dt * T2
+            h0, h1, h2 = _rot(qw, -qx, -qy, -qz, cangmom[c, 0], cangmom[c, 1], cangmom[c, 2])
             h0 /= I0
             h1 /= I1
             h2 /= I2
-            e0, e1, e2, e3 = _dot_q(h0, h1, h2, qh)
-            q[0] += dt * e0
-            q[1] += dt * e1
-            q[2] += dt * e2
-            q[3] += dt * e3
-            w0, w1, w2 = rotate(q, h0, h1, h2)
+            # Yade's DotQ(angVel, Q_half)
+            e0 = (-qh1 * h0 - qh2 * h1 - qh3 * h2) / 2
+            e1 = (qh0 * h0 - qh3 * h1 + qh2 * h2) / 2
+            e2 = (qh3 * h0 + qh0 * h1 - qh1 * h2) / 2
+            e3 = (-qh2 * h0 + qh1 * h1 + qh0 * h2) / 2
+            qw += dt * e0
+            qx += dt * e1
+            qy += dt * e2
+            qz += dt * e3
+            w0, w1, w2 = _rot(qw, qx, qy, qz, h0, h1, h2)
             cangvel[c, 0] = w0
             cangvel[c, 1] = w1
             cangvel[c, 2] = w2
         else:  # the sphere's rule (Yade: leapfrogSphericalRotate)
-            for k in range(3):
-                if cfixed[c, 3 + k] == 0:
-                    w0 = cangvel[c, k]
-                    cangvel[c, k] = w0 + dt * _damped2nd(T[k] / cinertia[c, k], w0, dt, damping)
+            if cfixed[c, 3] == 0:
+                cangvel[c, 0] = cangvel[c, 0] + dt * _damped2nd(T0 / cinertia[c, 0], cangvel[c, 0], dt, damping)
+            if cfixed[c, 4] == 0:
+                cangvel[c, 1] = cangvel[c, 1] + dt * _damped2nd(T1 / cinertia[c, 1], cangvel[c, 1], dt, damping)
+            if cfixed[c, 5] == 0:
+                cangvel[c, 2] = cangvel[c, 2] + dt * _damped2nd(T2 / cinertia[c, 2], cangvel[c, 2], dt, damping)
             a2 = cangvel[c, 0] ** 2 + cangvel[c, 1] ** 2 + cangvel[c, 2] ** 2
             if a2 != 0.0:
                 a = math.sqrt(a2)
@@ -328,41 +360,51 @@ def clump_step(ptr, mem, rel, cpos, cvel, cangvel, cangmom, cori, cmass, cinerti
                 p1 = sn * cangvel[c, 0]
                 p2 = sn * cangvel[c, 1]
                 p3 = sn * cangvel[c, 2]
-                q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
-                q[0] = p0 * q0 - p1 * q1 - p2 * q2 - p3 * q3  # p * q
-                q[1] = p0 * q1 + p1 * q0 + p2 * q3 - p3 * q2
-                q[2] = p0 * q2 - p1 * q3 + p2 * q0 + p3 * q1
-                q[3] = p0 * q3 + p1 * q2 - p2 * q1 + p3 * q0
-        nq = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+                q0, q1, q2, q3 = qw, qx, qy, qz
+                qw = p0 * q0 - p1 * q1 - p2 * q2 - p3 * q3  # p * q
+                qx = p0 * q1 + p1 * q0 + p2 * q3 - p3 * q2
+                qy = p0 * q2 - p1 * q3 + p2 * q0 + p3 * q1
+                qz = p0 * q3 + p1 * q2 - p2 * q1 + p3 * q0
+        nq = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         if nq != 1.0:
-            q[0] /= nq
-            q[1] /= nq
-            q[2] /= nq
-            q[3] /= nq
+            qw /= nq
+            qx /= nq
+            qy /= nq
+            qz /= nq
+        cori[c, 0] = qw
+        cori[c, 1] = qx
+        cori[c, 2] = qy
+        cori[c, 3] = qz
         # members (Yade's Clump::moveMembers)
         m1 = 0.0
         m2 = 0.0
+        w0 = cangvel[c, 0]
+        w1 = cangvel[c, 1]
+        w2 = cangvel[c, 2]
+        Y0 = cpos[c, 0]
+        Y1 = cpos[c, 1]
+        Y2 = cpos[c, 2]
         for e in range(ptr[c], ptr[c + 1]):
             i = mem[e]
-            r0, r1, r2 = rotate(q, rel[e, 0], rel[e, 1], rel[e, 2])
-            pos[i, 0] = cpos[c, 0] + r0
-            pos[i, 1] = cpos[c, 1] + r1
-            pos[i, 2] = cpos[c, 2] + r2
-            a0 = pos[i, 0] - cpos[c, 0]
-            a1 = pos[i, 1] - cpos[c, 1]
-            a2_ = pos[i, 2] - cpos[c, 2]
-            w0 = cangvel[c, 0]
-            w1 = cangvel[c, 1]
-            w2 = cangvel[c, 2]
+            r0, r1, r2 = _rot(qw, qx, qy, qz, rel[e, 0], rel[e, 1], rel[e, 2])
+            x0 = Y0 + r0
+            x1 = Y1 + r1
+            x2 = Y2 + r2
+            pos[i, 0] = x0
+            pos[i, 1] = x1
+            pos[i, 2] = x2
+            a0 = x0 - Y0
+            a1 = x1 - Y1
+            a2_ = x2 - Y2
             vel[i, 0] = cvel[c, 0] + (w1 * a2_ - w2 * a1)
             vel[i, 1] = cvel[c, 1] + (w2 * a0 - w0 * a2_)
             vel[i, 2] = cvel[c, 2] + (w0 * a1 - w1 * a0)
             angvel[i, 0] = w0
             angvel[i, 1] = w1
             angvel[i, 2] = w2
-            dd0 = pos[i, 0] - pos_ref[i, 0]
-            dd1 = pos[i, 1] - pos_ref[i, 1]
-            dd2 = pos[i, 2] - pos_ref[i, 2]
+            dd0 = x0 - pos_ref[i, 0]
+            dd1 = x1 - pos_ref[i, 1]
+            dd2 = x2 - pos_ref[i, 2]
             d2 = dd0 * dd0 + dd1 * dd1 + dd2 * dd2
             if d2 > m1:
                 m2 = m1
@@ -374,12 +416,18 @@ def clump_step(ptr, mem, rel, cpos, cvel, cangvel, cangmom, cori, cmass, cinerti
     m1 = 0.0
     m2 = 0.0
     for c in range(nc):
-        for d in (d_first[c], d_second[c]):
-            if d > m1:
-                m2 = m1
-                m1 = d
-            elif d > m2:
-                m2 = d
+        d = d_first[c]
+        if d > m1:
+            m2 = m1
+            m1 = d
+        elif d > m2:
+            m2 = d
+        d = d_second[c]
+        if d > m1:
+            m2 = m1
+            m1 = d
+        elif d > m2:
+            m2 = d
     return m1, m2
 
 

@@ -94,7 +94,7 @@ def own_packings(name, study):
     before any job starts: a missing file or folder, a folder without packing files, a packing without a
     shape (a Yade text file) and no ``shape`` given, or a specimen that contradicts the packing raise
     :class:`InputError` naming the key."""
-    from ..io import read_packing
+    from ..io import read_clumps, read_packing
     from ..specimen import check_packing, specimen_attrs
 
     pk = dict(study.get("packing") or {})
@@ -133,7 +133,7 @@ def own_packings(name, study):
                              "never does): give shape: cylinder (diameter, height [m]) or shape: box (box: [lx, ly, "
                              "lz] [m]); a size not given is taken from the sphere extent")
         try:
-            check_packing(pos, rad, attrs, f)
+            check_packing(pos, rad, attrs, f, read_clumps(f))  # a clump's members may overlap each other
         except InputError as e:
             raise InputError(f"{where}: {e}") from None
         specimen_attrs(pos, rad, attrs, source=f, prefix=f"{where}.", **spec)  # its errors name the key
