@@ -147,14 +147,20 @@ def describe_run(run):
     return "\n".join(lines)
 
 
-def describe_packing(pos, rad, attrs, gamma):
+def describe_packing(pos, rad, attrs, gamma, clump_id=None):
     import numpy as np
 
+    from .core.clumps import exclude_pairs
     from .core.neighbours import pairs_within
 
     n = len(rad)
-    nb = len(pairs_within(pos, rad, gamma))
+    pairs = pairs_within(pos, rad, gamma)
+    nb = len(pairs if clump_id is None else exclude_pairs(pairs, np.asarray(clump_id)))  # none inside a clump
     lines = [f"spheres              {n}"]
+    if clump_id is not None:
+        nc = len(np.unique(clump_id[clump_id >= 0]))
+        lines.append(f"clumps               {nc} ({attrs.get('clump_template', 'clumps')}; "
+                     f"{int(np.sum(clump_id < 0))} spheres on their own)")
     if "solid_fraction" in attrs:
         lines.append(f"solid fraction       {100 * float(attrs['solid_fraction']):.2f} % ({attrs.get('shape')})")
     lines += [
@@ -199,7 +205,7 @@ def cmd_inspect(a):
             print(f"figure: {snapshot(full, png, color=a.snapshot_color)}")
         return 0
     pos, rad, attrs = io.read_packing(path)
-    print(describe_packing(pos, rad, attrs, a.gamma))
+    print(describe_packing(pos, rad, attrs, a.gamma, io.read_clumps(path)))
     return 0
 
 

@@ -216,3 +216,24 @@ def test_a_text_packing_with_clumps_needs_its_discretization(tmp_path):
     at = simulate(txt, {"max_steps": 10}, tmp_path / "r.h5", specimen=dict(spec, clump_discretization=15),
                   checkpoint_every_s=0)
     assert at["n_clumps"] == len(rad) // 2
+
+
+def test_cli_packs_clumps_and_a_grading_and_inspect_counts_no_bond_inside_a_clump(tmp_path, capsys):
+    from jcfpm import cli
+
+    box = ["--shape", "box", "--box", "0.01", "0.01", "0.02"]
+    out = tmp_path / "d.h5"
+    assert cli.main(["pack", "--radius", "1e-3", *box, "--clump", "dimer", "--out", str(out)]) == 0
+    assert "clumps (dimer" in capsys.readouterr().out
+    assert cli.main(["inspect", str(out)]) == 0
+    text = capsys.readouterr().out
+    pos, rad, _ = io.read_packing(out)
+    cid = io.read_clumps(out)
+    from jcfpm.core.neighbours import pairs_within
+
+    across = clumps.exclude_pairs(pairs_within(pos, rad, 1.45), cid)
+    assert f"({len(across)} bonds)" in text and "clumps               " in text
+    assert cli.main(["pack", "--fuller", "0.5", "--d-max", "3e-3", "--d-min", "1.5e-3", *box,
+                     "--out", str(tmp_path / "g.h5")]) == 0
+    assert cli.main(["pack", *box, "--out", str(tmp_path / "x.h5")]) == 2  # neither a radius nor a grading
+    assert "--radius [m] is required" in capsys.readouterr().err
