@@ -2,6 +2,7 @@
 one-sphere clump against the sphere bit for bit, no interaction inside a clump, clump packings, resume."""
 import math
 
+import numba
 import numpy as np
 import pytest
 
@@ -237,3 +238,17 @@ def test_cli_packs_clumps_and_a_grading_and_inspect_counts_no_bond_inside_a_clum
                      "--out", str(tmp_path / "g.h5")]) == 0
     assert cli.main(["pack", *box, "--out", str(tmp_path / "x.h5")]) == 2  # neither a radius nor a grading
     assert "--radius [m] is required" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
+def test_a_clump_run_is_bitwise_independent_of_the_thread_count():
+    pos, rad, cid, at = make_clump_packing("random", 1e-3, "trimer", 15, seed=2, **BOX)
+    U = get_scene("uniaxial")
+    runs = []
+    for k in (1, 2):
+        t = U(pos, rad, validate_params({"threads": k, "max_strain": 1e-3, "record_every": 20}), at, clump_id=cid)
+        runs.append(t.run())
+    assert runs[1]["attrs"]["threads"] == 2
+    for key in ("stress", "strain", "kinetic_energy", "broken_tensile", "broken_shear"):
+        assert np.array_equal(runs[0]["history"][key], runs[1]["history"][key]), key
+    assert np.array_equal(runs[0]["final"]["positions"], runs[1]["final"]["positions"])
