@@ -86,6 +86,9 @@ packing_table:             # Tables 4.2 / 5.2, Fig. 4.1 / 5.19: packings generat
   radii: [0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]   # radii [m] (Table 4.2)
   seeds: 4                 # random packings per radius: Table 4.2 gives their mean and range
   slices: true             # mid-plane slice picture of every packing
+gradings:                  # grading curves a study's packing.grading names (docs/packings.md): Fuller's, 1.25-5 mm diameters
+  fuller_05: {fuller: 0.5, d_min: 1.25e-3, d_max: 5.0e-3}   # q 0.5: the densest continuous grading
+  fuller_03: {fuller: 0.3, d_min: 1.25e-3, d_max: 5.0e-3}   # q 0.3: more fines
 studies:
   calibration:             # Fig. 5.2, Table 5.1: 1.25 mm random packing, thesis parameters
     description: calibration case against Pando and Flores
@@ -135,6 +138,16 @@ studies:
     description: influence of the local friction angle
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
     vary: {friction_deg: [20.0, 27.0, 34.25, 40.0, 45.0]}   # phi_b [deg], Table 4.4: 34.25
+    seeds: 3               # seeds per variant
+  shape:                   # thesis 6.2 (future work): other particle shapes, rigid clumps of the sphere's volume (docs/clumps.md)
+    description: particle shape at equal particle volume (clumps)
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing: its spheres, or each a clump of its volume
+    vary: {clump: [none, dimer, trimer, tetrahedron], scene: [uniaxial, tension]}   # template x test (UCS and UTS)
+    seeds: 3               # seeds per variant (a seed's clumps replace that seed's spheres)
+  grading:                 # thesis 6.2: graded poly-disperse packings (the curves of gradings below; fuzz: the fuzz study)
+    description: graded packings against the mono-disperse one
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing (a graded one takes its radii from its curve)
+    vary: {grading: [none, fuller_05, fuller_03]}          # grading curve
     seeds: 3               # seeds per variant
   confinement:             # confined compression, sigma_1 against sigma_3 (jcfpm.studies.confinement, `snakemake -j2 confinement`)
     description: strength under a lateral confining pressure, Mohr-Coulomb fit

@@ -52,6 +52,8 @@ packing_table:             # packings counted for Tables 4.2 / 5.2
   methods: [random, hexagonal]   # generators
   radii: [0.8e-3, 1.0e-3]        # radii [m]
   slices: true             # mid-plane slice pictures
+gradings:                  # the grading study's curve: Fuller's, q 0.5, 1.5-3 mm diameters
+  fuller_quick: {fuller: 0.5, d_min: 1.5e-3, d_max: 3.0e-3}
 studies:
   calibration:             # Fig. 5.2, Table 5.1
     packing: {method: random, radius: 1.0e-3}   # base packing
@@ -83,6 +85,12 @@ studies:
   friction:                # phi study: one run besides the default
     packing: {method: random, radius: 1.0e-3}   # base packing
     vary: {friction_deg: [25.0, 34.25]}         # phi_b [deg]
+  shape:                   # particle shape at equal particle volume (thesis 6.2: clumps, docs/clumps.md)
+    packing: {method: random, radius: 1.0e-3}   # base packing: its spheres, or each a dimer of its volume
+    vary: {clump: [none, dimer]}                # clump template
+  grading:                 # graded packings (thesis 6.2), the curve of gradings below
+    packing: {method: random, radius: 1.0e-3}   # base packing (a graded one takes its radii from the curve)
+    vary: {grading: [none, fuller_quick]}       # grading curve
   confinement:             # confined compression (jcfpm.studies.confinement): three pressures, one seed
     packing: {method: random, radius: 1.0e-3}   # base packing
     params: {scene: confined, stop_fraction: 0.7, max_strain: 0.01}   # stop 30 % past the peak

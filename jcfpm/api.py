@@ -124,7 +124,7 @@ def simulate(packing, params, out, progress=None, overwrite=True, resume=False, 
     if params_file is not None:
         extra["params_file"] = str(params_file)
     for k in ("generator", "shape", "diameter", "height", "box_lx", "box_ly", "box_lz", "solid_fraction", "seed",
-              "fuzz", "radius"):
+              "fuzz", "radius", "clump_template", "d_min", "d_max"):
         if k in pattrs:
             extra["packing_" + k] = pattrs[k]
     io.write_run(out, res, extra, param_units=param_units(params))

@@ -148,7 +148,12 @@ def test_summary_is_readable_with_the_documented_helper(quick):
 
     df = load_runs(quick / "results" / "summary.h5")
     assert set(df.study) == {"calibration", "size", "gamma", "cohesion", "packing", "fuzz", "premise", "young",
-                             "poisson", "friction", "confinement"}
+                             "poisson", "friction", "shape", "grading", "confinement"}
+    # the shape study: each sphere of the base packing replaced by a dimer of its volume (twice the members)
+    shape = df[df.study == "shape"].set_index("clump")
+    assert shape.loc["dimer", "n_particles"] == 2 * shape.loc["none", "n_particles"]
+    grading = df[df.study == "grading"].set_index("grading")
+    assert grading.loc["fuller_quick", "n_particles"] != grading.loc["none", "n_particles"]
     # the E, nu and phi studies: their default variant is the calibration run, shared (one file)
     young = df[df.study == "young"].set_index("young")
     assert young.loc[17e9, "file"] == df[(df.study == "calibration") & (df.seed == 1)].file.iloc[0]

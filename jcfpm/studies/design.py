@@ -25,7 +25,11 @@ from ..io import InputError
 from ..params import PARAMS, load_params_file, suggest, validate_params
 from ..reporting import study_report
 
-PACKING_KEYS = ("method", "radius", "fuzz")
+PACKING_KEYS = ("method", "radius", "fuzz", "clump", "grading")
+#: a generated packing where the study is silent: the thesis' 1.25 mm random packing of spheres
+PACKING_DEFAULTS = {"method": "random", "radius": 1.25e-3, "fuzz": 0.0, "clump": "none", "grading": "none"}
+#: what a clump packing of the workflow integrates its clumps' mass on (jcfpm pack --clump-discretization)
+CLUMP_DISCRETIZATION = 15
 #: the keys of a study's own packings (``packing: {file: ...}`` or ``{folder: ...}``, with their specimen)
 OWN_PACKING_KEYS = ("file", "folder", "shape", "diameter", "height", "box")
 #: the packing files of a ``packing.folder``: jcfpm HDF5 or Yade text files, by their ending
@@ -39,8 +43,41 @@ def fmt(v):
     return str(v)
 
 
-def packing_path(method, radius, fuzz, seed):
-    return f"results/packings/method~{method}/radius~{fmt(float(radius))}/fuzz~{fmt(float(fuzz))}/seed~{seed}.h5"
+def packing_path(method, radius, fuzz, seed, clump="none", grading="none"):
+    """The packing file of the ``pack`` rules: ``method~M/radius~R/fuzz~F/seed~S.h5`` for spheres of one
+    radius (or fuzzed), ``.../clump~T/seed~S.h5`` for their clumps, ``method~M/grading~G/[clump~T/]seed~S.h5``
+    for a graded packing (its radii from the config's ``gradings.G``)."""
+    base = (f"results/packings/method~{method}/grading~{grading}" if grading != "none" else
+            f"results/packings/method~{method}/radius~{fmt(float(radius))}/fuzz~{fmt(float(fuzz))}")
+    return f"{base}/clump~{clump}/seed~{seed}.h5" if clump != "none" else f"{base}/seed~{seed}.h5"
+
+
+def packing_key(packing, seed):
+    """The packing request of a run's ``packing`` entry: ``(method, radius, fuzz, seed)`` for spheres,
+    with ``(clump, grading)`` after it for a clump or graded packing (:func:`packing_path` takes either)."""
+    key = (packing["method"], float(packing["radius"]), float(packing["fuzz"]), int(seed))
+    extra = (packing.get("clump", "none"), packing.get("grading", "none"))
+    return key if extra == ("none", "none") else key + extra
+
+
+def grading_curve(config, name):
+    """``(sizes [m], passing [-])`` of the config's grading ``name`` (``gradings.NAME``: ``{fuller: Q, d_min: m,
+    d_max: m}`` or ``{file: PATH}``, a sieve CSV: :mod:`jcfpm.specimen.grading`); InputError naming the key."""
+    from ..specimen.grading import fuller, read_grading
+
+    spec = (config.get("gradings") or {}).get(name)
+    if spec is None:
+        known = ", ".join(config.get("gradings") or {}) or "none defined"
+        raise InputError(f"grading = {name!r}: not a grading of the config's gradings section ({known})")
+    try:
+        if "file" in spec:
+            return read_grading(spec["file"])
+        unknown = sorted(set(spec) - {"fuller", "d_min", "d_max"})
+        if unknown or not {"fuller", "d_min", "d_max"} <= set(spec):
+            raise InputError("give {fuller: Q, d_min: m, d_max: m} or {file: sieve.csv}")
+        return fuller(float(spec["fuller"]), float(spec["d_max"]), float(spec["d_min"]))
+    except InputError as e:
+        raise InputError(f"gradings.{name}: {e}") from None
 
 
 def specimen_arguments(config):
@@ -57,8 +94,7 @@ def run_identity(packing, seed, params):
     if "file" in packing:
         return ("file", packing["file"], json.dumps(packing.get("specimen", {}), sort_keys=True), int(seed),
                 tuple(sorted(params.items())))
-    return (packing["method"], float(packing["radius"]), float(packing["fuzz"]), int(seed),
-            tuple(sorted(params.items())))
+    return packing_key(packing, seed) + (tuple(sorted(params.items())),)
 
 
 def config_section(config, name, keys):
@@ -73,11 +109,48 @@ def config_section(config, name, keys):
     return s
 
 
+def packing_sizes(config, packing):
+    """What a job's request needs of a clump or graded packing (:func:`jcfpm.studies.resources.run_request`):
+    ``clump_members`` and ``clump_scale`` (member radius over the sphere's) of its template, ``r_mean``,
+    ``r3_mean`` [m, m^3] and ``r_min`` [m] of its grading's radii; ``{}`` for spheres of one radius."""
+    out = {}
+    if packing.get("grading", "none") != "none":
+        from ..specimen.grading import grading_radii
+
+        r = grading_radii(*grading_curve(config, packing["grading"]), 2000)
+        out.update(r_mean=float(r.mean()), r3_mean=float(np.mean(r ** 3)), r_min=float(r.min()))
+    if packing.get("clump", "none") != "none":
+        import math
+
+        from ..specimen.clumps import read_template, template_volume
+
+        rel_pos, rel_rad, _ = read_template(packing["clump"])
+        vol, _ = template_volume(rel_pos, rel_rad)
+        out.update(clump_members=int(len(rel_rad)),
+                   clump_scale=float(rel_rad.min() * (4.0 / 3.0 * math.pi / vol) ** (1.0 / 3.0)))
+    return out
+
+
 def check_packing_entry(where, packing, seed, config):
-    from ..specimen import check_arguments
+    from ..specimen import METHODS, check_arguments
+    from ..specimen.clumps import TEMPLATES
 
     try:
-        check_arguments(packing["method"], packing["radius"], packing["fuzz"], seed, **specimen_arguments(config))
+        clump, grading = str(packing.get("clump", "none")), str(packing.get("grading", "none"))
+        if clump != "none" and clump not in TEMPLATES:
+            raise InputError(f"clump = {clump!r}: a template of the workflow: none, {', '.join(TEMPLATES)} (a template "
+                             "file: make the packings with jcfpm pack --clump FILE and give them as packing.folder)")
+        if grading != "none":
+            sizes, _ = grading_curve(config, grading)
+            method = METHODS.get(packing["method"])
+            if method is None or not method.graded:
+                raise InputError(f"method = {packing['method']!r}: takes no grading (methods that do: "
+                                 f"{', '.join(k for k, m in METHODS.items() if m.graded)})")
+            if float(packing["fuzz"]) != 0.0:
+                raise InputError(f"fuzz = {packing['fuzz']!r}: must be 0 with a grading")
+            check_arguments(packing["method"], float(sizes[-1]) / 2, 0.0, seed, **specimen_arguments(config))
+        else:
+            check_arguments(packing["method"], packing["radius"], packing["fuzz"], seed, **specimen_arguments(config))
     except InputError as e:
         raise InputError(f"{where}: {e}") from None
 
@@ -201,7 +274,7 @@ def expand_studies(config):
         n_seeds = len(own) if own else int(study.get("seeds", default_seeds))
         file_params = study_params_file(name, study)
         for values in _variants(name, study):
-            packing = {"method": "random", "radius": 1.25e-3, "fuzz": 0.0, **pk}
+            packing = {**PACKING_DEFAULTS, **pk}
             params = {**base_params, **file_params, **(study.get("params") or {})}
             for k, v in values.items():
                 (packing if k in PACKING_KEYS else params)[k] = v
@@ -212,6 +285,7 @@ def expand_studies(config):
             params.pop("threads")  # set by the rule, not by the study
             if not own:
                 check_packing_entry(f"studies.{name} ({values or 'base'})", packing, 1, config)
+                packing.update(packing_sizes(config, packing))
             variant = "/".join(f"{k}~{fmt(v)}" for k, v in values.items()) or "base"
             for seed in range(1, n_seeds + 1):
                 if own:
@@ -231,8 +305,7 @@ def expand_studies(config):
 def packing_requests(config, runs):
     """Unique packings needed by the runs and by the packing tables: list of (method, radius, fuzz, seed)
     (a study's own packing files are not made: none of them)."""
-    need = {(r["packing"]["method"], float(r["packing"]["radius"]), float(r["packing"]["fuzz"]), r["seed"])
-            for r in runs if "file" not in r["packing"]}
+    need = {packing_key(r["packing"], r["seed"]) for r in runs if "file" not in r["packing"]}
     tab = config.get("packing_table") or {}
     seeds = int(tab.get("seeds", 1))
     for method in tab.get("methods", ["random"]):
@@ -350,8 +423,8 @@ def slice_files(config):
     """A mid-plane slice of every packing (none with ``packing_table.slices: false``)."""
     if not config.get("packing_table", {}).get("slices", True):
         return []
-    return [p.replace("results/packings/", "results/figures/slices/").replace(".h5", ".png")
-            for p in packing_files(config)]
+    return [packing_path(*p).replace("results/packings/", "results/figures/slices/").replace(".h5", ".png")
+            for p in packing_requests(config, study_runs(config)) if len(p) == 4]  # spheres of one radius or fuzzed
 
 
 def crack_cases(config):

@@ -234,18 +234,39 @@ def run_request(run, specimen=None, attempt=1, threads=None, max_runtime=None):
     with ``spheres`` and ``steps`` added to :func:`simulate_request`'s dict; ``threads`` None: those of
     :func:`simulate_threads`."""
     pk = run["packing"]
-    n = expected_spheres(pk["method"], pk["radius"], pk.get("fuzz", 0.0), **(specimen or _CYLINDER))
+    n, r_min, fuzz = packed_spheres(pk, specimen)
     spec = specimen or _CYLINDER
     height = float(spec["box"][2]) if spec.get("shape") == "box" else float(spec.get("height", 0.1))
     if "n_spheres" in pk:  # a study's own packing file: its count and height (jcfpm.studies.design.own_packings)
         n, height = int(pk["n_spheres"]), float(pk["height"])
-    steps = run_steps(run.get("params"), pk["radius"], pk.get("fuzz", 0.0), height)
+    steps = run_steps(run.get("params"), r_min, fuzz, height)
     return dict(simulate_request(n, steps, pk["method"], threads, attempt, max_runtime), spheres=n, steps=steps)
 
 
-def packing_request(method, radius, fuzz=0.0, specimen=None, attempt=1, max_runtime=None):
-    """The request of a workflow ``pack`` job, with ``spheres`` added to :func:`pack_request`'s dict."""
-    n = expected_spheres(method, radius, fuzz, **(specimen or _CYLINDER))
+def packed_spheres(pk, specimen=None):
+    """``(spheres, radius, fuzz)`` of a run's ``packing`` entry for :func:`run_steps`: the expected count (a
+    clump packing: its members, ``clump_members`` per sphere; a graded packing: from its radii's ``r3_mean``)
+    and the radius and fuzz whose ``radius (1 - fuzz)`` is the smallest sphere (the time step's)
+    (:func:`jcfpm.studies.design.packing_sizes` adds what a clump or graded packing needs)."""
+    spec = specimen or _CYLINDER
+    if "r3_mean" in pk:  # graded: the count from the mean volume, the time step from the smallest radius
+        r_eq = float(pk["r3_mean"]) ** (1.0 / 3.0)
+        n, r_min, fuzz = expected_spheres(pk["method"], r_eq, 0.0, **spec), float(pk["r_min"]), 0.0
+    else:
+        n, r_min, fuzz = expected_spheres(pk["method"], pk["radius"], pk.get("fuzz", 0.0), **spec), pk["radius"], \
+            pk.get("fuzz", 0.0)
+    if "clump_members" in pk:
+        n, r_min = n * int(pk["clump_members"]), float(r_min) * float(pk["clump_scale"])
+    return n, float(r_min), float(fuzz)
+
+
+def packing_request(method, radius, fuzz=0.0, specimen=None, attempt=1, max_runtime=None, packing=None):
+    """The request of a workflow ``pack`` job, with ``spheres`` added to :func:`pack_request`'s dict
+    (``packing``: a run's packing entry instead, for a clump or graded packing: :func:`packed_spheres`)."""
+    if packing is not None:
+        n = packed_spheres(packing, specimen)[0]
+    else:
+        n = expected_spheres(method, radius, fuzz, **(specimen or _CYLINDER))
     return dict(pack_request(n, attempt, max_runtime), spheres=n)
 
 

@@ -87,3 +87,40 @@ def test_bad_own_packings_are_named():
             expand_studies({"studies": {"s": {"packing": packing}}})
     with pytest.raises(InputError, match=r"studies.s.vary.radius: a study of its own packings"):
         expand_studies({"studies": {"s": {"packing": {"file": pack, "shape": "cylinder"}, "vary": {"radius": [1e-3]}}}})
+
+
+def test_shape_and_grading_studies_expand_to_their_own_packings_and_honest_requests():
+    from jcfpm.studies.design import packing_path
+    from jcfpm.studies.resources import run_request
+
+    cfg = {"gradings": {"fq": {"fuller": 0.5, "d_min": 1.5e-3, "d_max": 3e-3}},
+           "studies": {"shape": {"packing": {"radius": 1e-3}, "vary": {"clump": ["none", "dimer"]}},
+                       "grading": {"packing": {"radius": 1e-3}, "vary": {"grading": ["none", "fq"]}}}}
+    runs = expand_studies(cfg)
+    by = {(r["study"], r["variant"]): r for r in runs}
+    dimer, graded = by[("shape", "clump~dimer")], by[("grading", "grading~fq")]
+    assert not by[("grading", "grading~none")]["owner"]  # the same packing and parameters as shape's spheres
+    packs = packing_requests(cfg, runs)
+    assert ("random", 1e-3, 0.0, 1) in packs and ("random", 1e-3, 0.0, 1, "dimer", "none") in packs
+    assert packing_path(*("random", 1e-3, 0.0, 1, "dimer", "none")) == \
+        "results/packings/method~random/radius~0.001/fuzz~0/clump~dimer/seed~1.h5"
+    assert packing_path(*("random", 1e-3, 0.0, 1, "none", "fq")) == "results/packings/method~random/grading~fq/seed~1.h5"
+    # the request counts a clump packing's members and takes the time step of its smallest sphere
+    spheres = run_request(by[("shape", "clump~none")])
+    two = run_request(dimer)
+    assert two["spheres"] == 2 * spheres["spheres"] and two["steps"] > spheres["steps"]
+    assert dimer["packing"]["clump_members"] == 2 and abs(dimer["packing"]["clump_scale"] - 0.840) < 1e-3
+    assert graded["packing"]["r_min"] >= 0.75e-3 - 1e-12 and run_request(graded)["spheres"] < spheres["spheres"]
+
+
+def test_bad_clump_and_grading_keys_are_named():
+    with pytest.raises(InputError, match=r"clump = 'pentamer'.*none, sphere, dimer"):
+        expand_studies({"studies": {"s": {"packing": {"clump": "pentamer"}}}})
+    with pytest.raises(InputError, match=r"grading = 'sand': not a grading of the config's gradings"):
+        expand_studies({"studies": {"s": {"packing": {"grading": "sand"}}}})
+    with pytest.raises(InputError, match=r"gradings.g: .*d_min must be below d_max"):
+        expand_studies({"gradings": {"g": {"fuller": 0.5, "d_min": 3e-3, "d_max": 1e-3}},
+                        "studies": {"s": {"packing": {"grading": "g"}}}})
+    with pytest.raises(InputError, match=r"method = 'rsa': takes no grading"):
+        expand_studies({"gradings": {"g": {"fuller": 0.5, "d_min": 1e-3, "d_max": 2e-3}},
+                        "studies": {"s": {"packing": {"method": "rsa", "grading": "g"}}}})

@@ -8,7 +8,7 @@ from snakemake.utils import validate
 
 from jcfpm.studies import all_outputs, captions, requests, study_files  # all_outputs: the Snakefile's; study_files: targets'
 from jcfpm.reporting.tables import sidecar_path
-from jcfpm.studies.design import packing_path, specimen_arguments
+from jcfpm.studies.design import CLUMP_DISCRETIZATION, grading_curve, packing_key, packing_path, specimen_arguments
 from jcfpm.studies.resources import (attempts_needed, cluster_settings, job_group, numba_cache_environment,
                                      packing_request, run_request)
 
@@ -16,6 +16,9 @@ from jcfpm.studies.resources import (attempts_needed, cluster_settings, job_grou
 validate(config, "../schemas/config.schema.yaml")
 # every run any study asks for (raises with the bad key named before any job starts): the simulate rule's lookup
 OWNED = {r["path"]: r for r in requests(config) if r["owner"]}
+# the packing entry of every clump or graded packing the runs ask for: the pack rules' lookup (request, curve)
+PACKINGS = {packing_path(*packing_key(r["packing"], r["seed"])): r["packing"] for r in OWNED.values()
+            if "file" not in r["packing"] and len(packing_key(r["packing"], r["seed"])) > 4}
 CAPTIONS = captions(config)  # path -> (caption, category) of every output `snakemake --report` shows
 
 
@@ -26,6 +29,8 @@ wildcard_constraints:
     method="[a-z]+",
     radius="[0-9.e+-]+",
     fuzz="[0-9.e+-]+",
+    clump="[a-z]+",
+    grading="[A-Za-z0-9_]+",
 
 
 def with_sidecars(outputs):
@@ -65,7 +70,7 @@ def packing_of_run(wildcards):
     r = _run(wildcards)
     if "file" in r["packing"]:
         return r["packing"]["file"]
-    return packing_path(r["packing"]["method"], r["packing"]["radius"], r["packing"]["fuzz"], r["seed"])
+    return packing_path(*packing_key(r["packing"], r["seed"]))
 
 
 def run_specimen(wildcards):
@@ -145,8 +150,20 @@ def cpus_per_task(wildcards, threads):
     return threads
 
 
+def _packing_entry(wildcards):
+    """The runs' packing entry of a clump or graded packing (None for spheres of one radius or fuzzed)."""
+    if "clump" not in wildcards.keys() and "grading" not in wildcards.keys():
+        return None
+    return PACKINGS[packing_path(wildcards.method, float(wildcards.get("radius", 0)), float(wildcards.get("fuzz", 0)),
+                                 wildcards.seed, wildcards.get("clump", "none"), wildcards.get("grading", "none"))]
+
+
 def pack_request(wildcards, attempt=1):
     """priority, runtime [min] and mem_mb of a pack job (runtime at most ``cluster.max_runtime_min``)."""
+    pk = _packing_entry(wildcards)
+    if pk is not None:
+        return packing_request(None, None, specimen=specimen(), attempt=attempt, max_runtime=CLUSTER["max_runtime_min"],
+                               packing=pk)
     return packing_request(wildcards.method, float(wildcards.radius), float(wildcards.fuzz), specimen(), attempt,
                            CLUSTER["max_runtime_min"])
 
@@ -154,8 +171,22 @@ def pack_request(wildcards, attempt=1):
 def pack_group(wildcards):
     """``short_runs`` for a packing that asks for at most ``cluster.group_short_min`` minutes (its runs
     join it in one sbatch job where they are short too), else none."""
-    return job_group(packing_request(wildcards.method, float(wildcards.radius), float(wildcards.fuzz), specimen()),
-                     CLUSTER["group_short_min"])
+    return job_group(pack_request(wildcards), CLUSTER["group_short_min"])
+
+
+def pack_options(wildcards):
+    """jcfpm.api.pack's keywords beyond the wildcards' of a clump or graded packing: the template and its
+    grid, the grading's curve (sizes [m], passing [-]) from the config's ``gradings``."""
+    pk = _packing_entry(wildcards)
+    if pk is None:
+        return {}
+    out = {}
+    if pk.get("clump", "none") != "none":
+        out.update(clump=pk["clump"], clump_discretization=CLUMP_DISCRETIZATION)
+    if pk.get("grading", "none") != "none":
+        sizes, passing = grading_curve(config, pk["grading"])
+        out.update(grading=[sizes.tolist(), passing.tolist()], radius=None)
+    return out
 
 
 def pack_priority(wildcards):

@@ -24,6 +24,8 @@ definitions:
       method: {type: string, enum: [random, relaxed, hexagonal, rsa], description: "packing generator (unset: random)"}
       radius: {$ref: "#/definitions/radius", description: "sphere radius [m] (unset: 0.00125)"}
       fuzz: {type: number, minimum: 0, exclusiveMaximum: 1, description: "relative radius spread R (1 ± fuzz) [-] (unset: 0)"}
+      clump: {type: string, enum: [none, sphere, dimer, trimer, tetrahedron], description: "every sphere a rigid clump of this template and its volume (jcfpm pack --clump; docs/clumps.md); unset: none"}
+      grading: {type: string, pattern: "^[A-Za-z0-9_]+$", description: "a graded packing: the name of a curve of the gradings section (method random, fuzz 0; its radius is then not used); unset: none"}
       file: {type: string, minLength: 1, description: "the study's own packing file (jcfpm HDF5 or Yade text x y z r [clumpId]), relative to the working folder: one run per variant (seed 1); not with method, radius, fuzz"}
       folder: {type: string, minLength: 1, description: "a folder of the study's own packing files (*.txt, *.h5, *.hdf5), relative to the working folder: the seeds are its files sorted by name (seed k: the k-th); the study's seeds is not used"}
       shape: {type: string, enum: [cylinder, box], description: "specimen shape of the own packings (required for Yade text files, which carry none; a jcfpm packing's own must agree): jcfpm simulate --shape"}
@@ -73,6 +75,18 @@ properties:
     type: [string, "null"]
     default: config/config.yaml
     description: "the config file this one layers on (Snakefile; a --config value or the last --configfile sets it): unset, config/config.yaml; none (or null): this file is the whole configuration (config/quick.yaml)"
+  gradings:
+    type: object
+    default: {}
+    description: "grading curves a study's packing.grading names (jcfpm.specimen.grading, docs/packings.md): NAME: {fuller: Q, d_min: m, d_max: m} (Fuller's curve) or NAME: {file: sieve.csv} (size [m],passing [-])"
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      properties:
+        fuller: {type: number, exclusiveMinimum: 0, maximum: 5, description: "Fuller's exponent Q in P = (d/d_max)^Q [-]"}
+        d_min: {type: number, exclusiveMinimum: 0, maximum: 1, description: "smallest diameter [m]"}
+        d_max: {type: number, exclusiveMinimum: 0, maximum: 1, description: "largest diameter [m]"}
+        file: {type: string, minLength: 1, description: "a sieve table, CSV 'size [m],passing [-]', relative to the working folder"}
   specimen:
     type: object
     additionalProperties: false

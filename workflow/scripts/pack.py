@@ -8,5 +8,7 @@ sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))  # this repository
 from jcfpm.api import pack  # noqa: E402
 
 w = snakemake.wildcards  # noqa: F821
-pack(snakemake.output[0], w.method, float(w.radius), fuzz=float(w.fuzz), seed=int(w.seed),  # noqa: F821
-     **snakemake.params.specimen)  # noqa: F821
+opts = dict(getattr(snakemake.params, "options", None) or {})  # noqa: F821  (a clump or graded packing)
+radius = opts.pop("radius", float(w.radius) if "radius" in w.keys() else None)
+pack(snakemake.output[0], w.method, radius, fuzz=float(w.fuzz) if "fuzz" in w.keys() else 0.0,  # noqa: F821
+     seed=int(w.seed), **snakemake.params.specimen, **opts)  # noqa: F821
