@@ -86,9 +86,9 @@ packing_table:             # Tables 4.2 / 5.2, Fig. 4.1 / 5.19: packings generat
   radii: [0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]   # radii [m] (Table 4.2)
   seeds: 4                 # random packings per radius: Table 4.2 gives their mean and range
   slices: true             # mid-plane slice picture of every packing
-gradings:                  # grading curves a study's packing.grading names (docs/packings.md): Fuller's, 1.25-5 mm diameters
-  fuller_05: {fuller: 0.5, d_min: 1.25e-3, d_max: 5.0e-3}   # q 0.5: the densest continuous grading
-  fuller_03: {fuller: 0.3, d_min: 1.25e-3, d_max: 5.0e-3}   # q 0.3: more fines
+gradings:                  # grading curves a study's packing.grading names (docs/packings.md): Fuller's, 1.25-4 mm diameters (d_max/2 must stay below a quarter of the smallest specimen side: 4 mm fits the 10 mm quick box too)
+  fuller_05: {fuller: 0.5, d_min: 1.25e-3, d_max: 4.0e-3}   # q 0.5: the densest continuous grading
+  fuller_03: {fuller: 0.3, d_min: 1.25e-3, d_max: 4.0e-3}   # q 0.3: more fines
 studies:
   calibration:             # Fig. 5.2, Table 5.1: 1.25 mm random packing, thesis parameters
     description: calibration case against Pando and Flores
@@ -144,6 +144,11 @@ studies:
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing: its spheres, or each a clump of its volume
     vary: {clump: [none, dimer, trimer, tetrahedron], scene: [uniaxial, tension]}   # template x test (UCS and UTS)
     seeds: 3               # seeds per variant (a seed's clumps replace that seed's spheres)
+  shape_premise:           # the premise (UCS/UTS against gamma, the premise study's for spheres) for the best clump, dimers
+    description: compressive against tensile strength over the interaction range, dimer clumps
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0, clump: dimer}   # the shape study's dimer packings
+    vary: {scene: [uniaxial, tension], gamma: [1.2, 1.3, 1.4, 1.5, 1.6]}  # test scene x gamma [-]
+    seeds: 3               # seeds per variant
   grading:                 # thesis 6.2: graded poly-disperse packings (the curves of gradings below; fuzz: the fuzz study)
     description: graded packings against the mono-disperse one
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing (a graded one takes its radii from its curve)

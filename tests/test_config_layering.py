@@ -61,11 +61,12 @@ def test_every_study_is_a_target_and_the_report_targets_keep_their_rules(wd):
     assert counts == {"pack": 1, "simulate": 4, "premise": 1, "total": 6}  # the premise report, as before
 
 
-@pytest.mark.parametrize("target, total", [("all", 58), ("stability", 34), ("calibrate", 8), ("premise", 6),
+@pytest.mark.parametrize("target, total", [("all", 62), ("stability", 34), ("calibrate", 8), ("premise", 6),
                                            ("confinement", 6), ("poisson", 7), ("splitting", 1),
                                            ("sensitivity", 31)])
 def test_the_quick_profile_stands_alone(wd, target, total):
-    """config/quick.yaml says `base: none`: merged over config/config.yaml it would keep the full study's studies."""
+    """config/quick.yaml says `base: none`: merged over config/config.yaml it would keep the full study's studies.
+    (all: the shape and grading studies add a clump and a graded packing and their two runs.)"""
     assert job_counts(run_snakemake(wd, "-n", "--profile", "profiles/quick", target, configfile=None))["total"] == total
 
 
