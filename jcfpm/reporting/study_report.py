@@ -187,7 +187,13 @@ STUDY_FIGURES = {
     "young": ("fig_young", "Influence of the particle Young's modulus E"),
     "poisson": ("fig_poisson", "Influence of the stiffness ratio ν = ks/kn"),
     "friction": ("fig_friction", "Influence of the local friction angle φ"),
+    # particle shape and graded packings (section 6.2; docs/studies.md): the compression curves
+    "shape": ("fig_shape", "Particle shape at equal volume (clumps), compression"),
+    "grading": ("fig_grading", "Graded packings (Fuller's curve) against the mono-disperse one"),
 }
+#: the variants a study's figure draws, where not all: a path part each must hold (the shape study's tension
+#: runs are in its table; its figure is the compression curves, on one strain scale)
+FIGURE_VARIANTS = {"shape": "scene~uniaxial"}
 
 
 def _label(variant, study):
@@ -210,6 +216,10 @@ def _label(variant, study):
             parts.append(f"ν = {v}")
         elif k == "friction_deg":
             parts.append(f"φ = {v}°")
+        elif k == "clump":
+            parts.append("spheres" if v == "none" else f"{v}s")
+        elif k == "grading":
+            parts.append("mono-disperse" if v == "none" else f"graded: {v}")
         else:
             parts.append(f"{k} = {v}")
     return ", ".join(parts)
@@ -233,21 +243,25 @@ def variant_styles(variants):
     varies most), a line style per packing method."""
     vals = [variant_values(v) for v in variants]
     numeric = [k for k in (vals[0] if vals else {}) if all(isinstance(x.get(k), float) for x in vals)]
-    levels = sorted({x[numeric[0]] for x in vals}) if numeric else [None]
+    if not numeric:  # text keys only (a clump template, a grading's name): one categorical colour each
+        return [{"color": f"C{i % 10}", "ls": METHOD_STYLES.get(x.get("method"), "-")} for i, x in enumerate(vals)]
+    levels = sorted({x[numeric[0]] for x in vals})
     colours = dict(zip(levels, sequential_colours(len(levels))))
-    return [{"color": colours[x[numeric[0]] if numeric else None],
-             "ls": METHOD_STYLES.get(x.get("method"), "-")} for x in vals]
+    return [{"color": colours[x[numeric[0]]], "ls": METHOD_STYLES.get(x.get("method"), "-")} for x in vals]
 
 
 def _groups(df, summary, study):
     d = df[(df.study == study) & df.status.isin(OK)]
+    if study in FIGURE_VARIANTS:
+        d = d[d.variant.str.split("/").apply(lambda parts: FIGURE_VARIANTS[study] in parts)]
     groups, variants = [], order_variants(list(d.variant.unique()))
     for variant in variants:
         curves = []
         for run in d[d.variant == variant].run:
             h, _ = load_curve(summary, run)
             curves.append((h.strain.to_numpy(), h.stress.to_numpy()))
-        groups.append((_label(variant, study), curves))
+        keep = "/".join(p for p in variant.split("/") if p != FIGURE_VARIANTS.get(study)) or variant
+        groups.append((_label(keep, study), curves))
     return groups, variant_styles(variants)
 
 
