@@ -191,8 +191,8 @@ STUDY_FIGURES = {
     "shape": ("fig_shape", "Particle shape at equal volume (clumps), compression"),
     "grading": ("fig_grading", "Graded packings (Fuller's curve) against the mono-disperse one"),
 }
-#: the variants a study's figure draws, where not all: a path part each must hold (the shape study's tension
-#: runs are in its table; its figure is the compression curves, on one strain scale)
+#: the variants a study's figure draws, where not all: a path part each must hold, where the study varies that
+#: key (the shape study's tension runs are in its table; its figure is the compression curves, on one strain scale)
 FIGURE_VARIANTS = {"shape": "scene~uniaxial"}
 
 
@@ -252,8 +252,9 @@ def variant_styles(variants):
 
 def _groups(df, summary, study):
     d = df[(df.study == study) & df.status.isin(OK)]
-    if study in FIGURE_VARIANTS:
-        d = d[d.variant.str.split("/").apply(lambda parts: FIGURE_VARIANTS[study] in parts)]
+    keep = FIGURE_VARIANTS.get(study)
+    if keep is not None and d.variant.str.contains(keep.split("~")[0] + "~", regex=False).any():
+        d = d[d.variant.str.split("/").apply(lambda parts: keep in parts)]  # (a study that varies that key)
     groups, variants = [], order_variants(list(d.variant.unique()))
     for variant in variants:
         curves = []
