@@ -42,6 +42,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .integrate import damped_acceleration, keep_top_two, top_two
 from .jit import JIT_FLAGS, PAR_FLAGS
 
 CLUMP_ARRAYS = ("clump_of", "clump_ptr", "clump_mem", "clump_rel", "clump_pos", "clump_vel", "clump_angvel",
@@ -196,10 +197,9 @@ def mass_properties(pos, rad, rho, discretization):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def rotate(q, v0, v1, v2):
-    """``q v`` for the quaternion ``q`` = (w, x, y, z) and the vector (v0, v1, v2), as Eigen computes it
-    (``v + 2 w (u x v) + 2 u x (u x v)``, u the vector part: exact for a unit q)."""
-    w, ux, uy, uz = q[0], q[1], q[2], q[3]
+def _rot(w, ux, uy, uz, v0, v1, v2):
+    """The quaternion (w, ux, uy, uz) applied to the vector (v0, v1, v2), as Eigen computes it
+    (``v + 2 w (u x v) + 2 u x (u x v)``: exact for a unit quaternion)."""
     tx = uy * v2 - uz * v1
     ty = uz * v0 - ux * v2
     tz = ux * v1 - uy * v0
@@ -210,42 +210,15 @@ def rotate(q, v0, v1, v2):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _rot(w, ux, uy, uz, v0, v1, v2):
-    """:func:`rotate` on the quaternion's four scalars."""
-    tx = uy * v2 - uz * v1
-    ty = uz * v0 - ux * v2
-    tz = ux * v1 - uy * v0
-    tx += tx
-    ty += ty
-    tz += tz
-    return (v0 + w * tx + (uy * tz - uz * ty), v1 + w * ty + (uz * tx - ux * tz), v2 + w * tz + (ux * ty - uy * tx))
+def rotate(q, v0, v1, v2):
+    """``q v`` for the quaternion ``q`` = (w, x, y, z) and the vector (v0, v1, v2) (:func:`_rot`)."""
+    return _rot(q[0], q[1], q[2], q[3], v0, v1, v2)
 
 
 @njit(inline="always", **JIT_FLAGS)
 def rotate_back(q, v0, v1, v2):
     """``conj(q) v``: a global vector in the clump's principal frame."""
-    w, ux, uy, uz = q[0], -q[1], -q[2], -q[3]
-    tx = uy * v2 - uz * v1
-    ty = uz * v0 - ux * v2
-    tz = ux * v1 - uy * v0
-    tx += tx
-    ty += ty
-    tz += tz
-    return (v0 + w * tx + (uy * tz - uz * ty), v1 + w * ty + (uz * tx - ux * tz), v2 + w * tz + (ux * ty - uy * tx))
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _dot_q(w0, w1, w2, q):
-    """dq/dt for the body-frame angular velocity (w0, w1, w2) (Yade's ``DotQ``)."""
-    return ((-q[1] * w0 - q[2] * w1 - q[3] * w2) / 2, (q[0] * w0 - q[3] * w1 + q[2] * w2) / 2,
-            (q[3] * w0 + q[0] * w1 - q[1] * w2) / 2, (-q[2] * w0 + q[1] * w1 + q[0] * w2) / 2)
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _damped2nd(a, v, dt, damping):
-    s = a * (v + 0.5 * dt * a)
-    g = 1.0 - damping if s > 0.0 else (1.0 + damping if s < 0.0 else 1.0)
-    return a * g
+    return _rot(q[0], -q[1], -q[2], -q[3], v0, v1, v2)
 
 
 @njit(**PAR_FLAGS)
@@ -292,11 +265,11 @@ def clump_step(ptr, mem, rel, cpos, cvel, cangvel, cangmom, cori, cmass, cinerti
             T2 += t[i, 2] + (rx * fy - ry * fx)
         m = cmass[c]
         if cfixed[c, 0] == 0:  # translation: the sphere's rule
-            cvel[c, 0] = cvel[c, 0] + dt * _damped2nd(F0 / m, cvel[c, 0], dt, damping)
+            cvel[c, 0] = cvel[c, 0] + dt * damped_acceleration(F0, m, cvel[c, 0], dt, damping)
         if cfixed[c, 1] == 0:
-            cvel[c, 1] = cvel[c, 1] + dt * _damped2nd(F1 / m, cvel[c, 1], dt, damping)
+            cvel[c, 1] = cvel[c, 1] + dt * damped_acceleration(F1, m, cvel[c, 1], dt, damping)
         if cfixed[c, 2] == 0:
-            cvel[c, 2] = cvel[c, 2] + dt * _damped2nd(F2 / m, cvel[c, 2], dt, damping)
+            cvel[c, 2] = cvel[c, 2] + dt * damped_acceleration(F2, m, cvel[c, 2], dt, damping)
         cpos[c, 0] = X0 + dt * cvel[c, 0]
         cpos[c, 1] = X1 + dt * cvel[c, 1]
         cpos[c, 2] = X2 + dt * cvel[c, 2]
@@ -346,11 +319,11 @@ def clump_step(ptr, mem, rel, cpos, cvel, cangvel, cangmom, cori, cmass, cinerti
             cangvel[c, 2] = w2
         else:  # the sphere's rule (Yade: leapfrogSphericalRotate)
             if cfixed[c, 3] == 0:
-                cangvel[c, 0] = cangvel[c, 0] + dt * _damped2nd(T0 / cinertia[c, 0], cangvel[c, 0], dt, damping)
+                cangvel[c, 0] = cangvel[c, 0] + dt * damped_acceleration(T0, cinertia[c, 0], cangvel[c, 0], dt, damping)
             if cfixed[c, 4] == 0:
-                cangvel[c, 1] = cangvel[c, 1] + dt * _damped2nd(T1 / cinertia[c, 1], cangvel[c, 1], dt, damping)
+                cangvel[c, 1] = cangvel[c, 1] + dt * damped_acceleration(T1, cinertia[c, 1], cangvel[c, 1], dt, damping)
             if cfixed[c, 5] == 0:
-                cangvel[c, 2] = cangvel[c, 2] + dt * _damped2nd(T2 / cinertia[c, 2], cangvel[c, 2], dt, damping)
+                cangvel[c, 2] = cangvel[c, 2] + dt * damped_acceleration(T2, cinertia[c, 2], cangvel[c, 2], dt, damping)
             a2 = cangvel[c, 0] ** 2 + cangvel[c, 1] ** 2 + cangvel[c, 2] ** 2
             if a2 != 0.0:
                 a = math.sqrt(a2)
@@ -405,30 +378,10 @@ def clump_step(ptr, mem, rel, cpos, cvel, cangvel, cangmom, cori, cmass, cinerti
             dd0 = x0 - pos_ref[i, 0]
             dd1 = x1 - pos_ref[i, 1]
             dd2 = x2 - pos_ref[i, 2]
-            d2 = dd0 * dd0 + dd1 * dd1 + dd2 * dd2
-            if d2 > m1:
-                m2 = m1
-                m1 = d2
-            elif d2 > m2:
-                m2 = d2
+            m1, m2 = keep_top_two(m1, m2, dd0 * dd0 + dd1 * dd1 + dd2 * dd2)
         d_first[c] = m1
         d_second[c] = m2
-    m1 = 0.0
-    m2 = 0.0
-    for c in range(nc):
-        d = d_first[c]
-        if d > m1:
-            m2 = m1
-            m1 = d
-        elif d > m2:
-            m2 = d
-        d = d_second[c]
-        if d > m1:
-            m2 = m1
-            m1 = d
-        elif d > m2:
-            m2 = d
-    return m1, m2
+    return top_two(d_first, d_second)
 
 
 def kernel_args(sc):
