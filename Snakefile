@@ -5,7 +5,8 @@
 # `snakemake -j2 premise` for UCS/UTS against gamma (jcfpm.studies.premise), `snakemake -j2 sensitivity` for the Morris
 # screening of the micro parameters (jcfpm.studies.sensitivity), `snakemake -j2 confinement` for sigma_1 against sigma_3
 # (jcfpm.studies.confinement), `snakemake -j2 poisson` for the specimen's nu and dilatancy onset (jcfpm.studies.poisson),
-# `snakemake -j2 splitting` for the Brazilian splitting strength against direct tension (jcfpm.studies.splitting).
+# `snakemake -j2 splitting` for the Brazilian splitting strength against direct tension (jcfpm.studies.splitting),
+# `snakemake -j2 slopes` for the confinement slope k of the shape and grading studies (jcfpm.studies.slopes).
 import os
 import sys
 
@@ -46,9 +47,11 @@ include: "workflow/rules/calibrate.smk"
 include: "workflow/rules/premise.smk"
 include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/confinement.smk"
+include: "workflow/rules/slopes.smk"
 include: "workflow/rules/poisson.smk"
 include: "workflow/rules/splitting.smk"
 include: "workflow/rules/infer.smk"
+include: "workflow/rules/record.smk"
 include: "workflow/rules/studies.smk"  # last: a target per study of `studies` whose name is no rule above
 
 

@@ -37,7 +37,8 @@ lookup from :func:`requests` and the report flags from :func:`captions`; a rule 
 ``input: study_files(config, "confinement")``; ``workflow/rules/studies.smk`` makes every other study of the
 ``studies`` section a target by its name, its runs (:func:`run_targets`).
 """
-from . import calibrate, confinement, design, failure_cases, infer, poisson, premise, sensitivity, splitting, stability
+from . import (calibrate, confinement, design, failure_cases, infer, poisson, premise, sensitivity, slopes, splitting,
+               stability)
 from .design import once, run_files, runs_of, study_runs
 
 #: the studies, by name (the name of the target ``snakemake NAME`` where a rule has it); the order is the
@@ -46,6 +47,7 @@ STUDIES = {
     "thesis": design,  # chapter 5: the `studies` section's tables, figures, report, crack figures, slices
     "premise": premise,  # UCS/UTS against gamma (studies.premise)
     "confinement": confinement,  # sigma_1 against sigma_3 (studies.confinement)
+    "slopes": slopes,  # the confinement slope k per group of the other confined studies (shape, grading)
     "poisson": poisson,  # the specimen's nu and dilatancy onset (studies.poisson)
     "splitting": splitting,  # Brazilian splitting against direct tension (studies.splitting)
     "stability": stability,  # speed against accuracy, stability maps (stability section)
@@ -102,6 +104,12 @@ def run_targets(config, taken=()):
 def all_outputs(config):
     """What ``snakemake all`` builds: the outputs of every study whose ``in_all`` is true."""
     return study_files(config, *(name for name, study in STUDIES.items() if study.in_all(config)))
+
+
+def record_outputs(config):
+    """What ``snakemake record`` builds before it collects the record (jcfpm.reporting.record): the outputs of
+    every registered study, those of ``all`` and those with targets of their own alike."""
+    return list(dict.fromkeys(study_files(config, *STUDIES)))
 
 
 def captions(config):

@@ -77,7 +77,8 @@ def test_a_study_missing_from_the_config_has_no_outputs(name, cfg):
             study.outputs(reduced)
         return
     assert study.outputs(reduced) == {}
-    assert study.outputs(config) or cfg == "quick" and name == "splitting"  # quick.yaml has no splitting study
+    # quick.yaml has no splitting study and no slope study (a clump's confined run takes minutes)
+    assert study.outputs(config) or cfg == "quick" and name in ("splitting", "slopes")
 
 
 @pytest.mark.parametrize("cfg", CONFIGS)
