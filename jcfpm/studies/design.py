@@ -230,6 +230,30 @@ def _variants(study_name, study):
         yield dict(zip(keys, combo))
 
 
+def _seeds_of(name, study):
+    """``{(key, fmt(value)): seeds}`` of a study's ``seeds_of`` (``KEY: {VALUE: seeds}``): InputError naming the
+    entry when KEY is not varied or VALUE is not one of its values."""
+    vary = study.get("vary") or {}
+    out = {}
+    for key, by_value in (study.get("seeds_of") or {}).items():
+        if key not in vary:
+            raise InputError(f"studies.{name}.seeds_of.{key}: not a key of the study's vary ({', '.join(vary) or 'none'})")
+        values = {fmt(v) for v in vary[key]}
+        for value, n in (by_value or {}).items():
+            if isinstance(value, str):  # a number YAML read as text ("0.25e-3")
+                try:
+                    value = float(value)
+                except ValueError:
+                    pass
+            if fmt(value) not in values:
+                raise InputError(f"studies.{name}.seeds_of.{key}.{value}: not one of vary.{key} "
+                                 f"({', '.join(sorted(values))})")
+            if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= 100:
+                raise InputError(f"studies.{name}.seeds_of.{key}.{value} = {n!r}: seeds must be an integer 1-100")
+            out[(key, fmt(value))] = n
+    return out
+
+
 def study_params_file(name, study):
     """The parameters of the parameter file ``params_file`` of the study ``name`` (a path relative to the
     working folder; :func:`jcfpm.params.load_params_file`), ``{}`` without one; raises
@@ -271,9 +295,11 @@ def expand_studies(config):
                 raise InputError(f"studies.{name}.packing.{k}: unknown key{hint}; "
                                  f"allowed: {', '.join(PACKING_KEYS)}, or file or folder with "
                                  f"{', '.join(OWN_PACKING_KEYS[2:])}")
-        n_seeds = len(own) if own else int(study.get("seeds", default_seeds))
+        n_study = len(own) if own else int(study.get("seeds", default_seeds))
+        seeds_of = _seeds_of(name, study) if not own else {}
         file_params = study_params_file(name, study)
         for values in _variants(name, study):
+            n_seeds = next((n for (k, v), n in seeds_of.items() if fmt(values[k]) == v), n_study)
             packing = {**PACKING_DEFAULTS, **pk}
             params = {**base_params, **file_params, **(study.get("params") or {})}
             for k, v in values.items():

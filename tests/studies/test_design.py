@@ -124,3 +124,21 @@ def test_bad_clump_and_grading_keys_are_named():
     with pytest.raises(InputError, match=r"method = 'rsa': takes no grading"):
         expand_studies({"gradings": {"g": {"fuller": 0.5, "d_min": 1e-3, "d_max": 2e-3}},
                         "studies": {"s": {"packing": {"method": "rsa", "grading": "g"}}}})
+
+
+def test_seeds_of_gives_a_costly_radius_fewer_seeds_and_names_a_bad_entry():
+    cfg = yaml.safe_load(open(ROOT / "config" / "config.yaml"))
+    size = [r for r in expand_studies(cfg) if r["study"] == "size"]
+    seeds = {}
+    for r in size:
+        seeds.setdefault(r["variant"], []).append(r["seed"])
+    assert seeds["radius~0.00025"] == [1]  # seeds_of: {radius: {0.25e-3: 1}}
+    assert seeds["radius~0.0005"] == [1, 2, 3] and seeds["radius~0.001"] == [1, 2, 3]  # the study's seeds: 3
+    study = {"packing": {"radius": 1e-3}, "vary": {"radius": [1e-3, 2e-3]}, "seeds": 2}
+    assert len(expand_studies({"studies": {"s": {**study, "seeds_of": {"radius": {"2e-3": 1}}}}})) == 3  # text key
+    with pytest.raises(InputError, match=r"studies.s.seeds_of.gamma: not a key of the study's vary"):
+        expand_studies({"studies": {"s": {**study, "seeds_of": {"gamma": {1.2: 1}}}}})
+    with pytest.raises(InputError, match=r"studies.s.seeds_of.radius.0.003: not one of vary.radius \(0.001, 0.002\)"):
+        expand_studies({"studies": {"s": {**study, "seeds_of": {"radius": {3e-3: 1}}}}})
+    with pytest.raises(InputError, match=r"seeds must be an integer 1-100"):
+        expand_studies({"studies": {"s": {**study, "seeds_of": {"radius": {2e-3: 0}}}}})

@@ -69,6 +69,12 @@ definitions:
         description: "key -> list of values; keys: method, radius, fuzz or any parameter name; several keys: all combinations"
         additionalProperties: {type: array, minItems: 1}
       seeds: {type: integer, minimum: 1, maximum: 100, default: 1, description: packings (seeds) per variant}
+      seeds_of:
+        type: object
+        description: "KEY -> {VALUE: seeds}: the seeds of the variants whose varied KEY is VALUE, instead of seeds (a costly radius: fewer); KEY one of vary's keys, VALUE one of its values"
+        additionalProperties:
+          type: object
+          additionalProperties: {type: integer, minimum: 1, maximum: 100}
     required: [packing]
 properties:
   base:
