@@ -1,0 +1,338 @@
+"""The results of record: every study of a config run once, its compact part, and the pages made from it.
+
+``snakemake -j2 record`` builds every registered study's outputs (:data:`jcfpm.studies.STUDIES`, those in
+``all`` and the ones with targets of their own: calibration, sensitivity, inference, slopes) and then runs
+:func:`collect_record`, which writes ``results/record/``:
+
+``data/``
+    the compact part: ``summary.h5``, every table (CSV, its CSVW sidecar, Markdown), every study's
+    ``summary.json`` and other small CSVs; no run files.
+``figures/``
+    every PNG figure of the outputs.
+``*.md``
+    the pages: each a report or table page of the outputs (``results/report.md`` as ``study_report.md``,
+    ``results/confinement/report.md`` as ``confinement_report.md``, ``results/tables/summary.md`` as
+    ``study_tables.md``, ...), its figure links pointing at ``figures/``, under a stamp line; and
+    ``README.md``, the index: the stamp, the headline numbers (:func:`headline`, computed from the data)
+    and the list of pages.
+``stamp.json``
+    commit (and whether the tree had uncommitted changes), the commits recorded in the run files (one
+    commit for a clean record), machine (CPU model, cores, Python, numba), wall time and job seconds
+    (from the jobs' ``benchmark:`` files), the date and the config's hash.
+
+``python -m jcfpm.reporting.record publish results/record docs/record --readme README.md`` copies the
+record into the repository's docs and writes README's results block between the markers
+``<!-- record:begin -->`` and ``<!-- record:end -->``; :func:`render` makes every page from ``data/`` and
+``stamp.json`` alone, so a test regenerates the shipped pages from the shipped data and compares them.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import shutil
+import sys
+from pathlib import Path
+
+from ..io import atomic_path
+
+BEGIN, END = "<!-- record:begin -->", "<!-- record:end -->"
+#: results files that are pages: path under results/ -> page name (every other ``*.md`` output: its path
+#: with ``/`` as ``_``, ``report.md`` as ``_report.md``: ``confinement/report.md`` -> ``confinement_report.md``)
+PAGE_NAMES = {"report.md": "study_report.md", "tables/summary.md": "study_tables.md"}
+
+
+def machine():
+    """What a record or a timing ran on: CPU model, the CPU LLVM compiles for, cores, L2 per core and L3 [KiB],
+    the operating system, Python and numba versions (read from /proc and /sys where there is one; None where
+    not)."""
+    import platform
+
+    def cache_kib(index):
+        try:
+            size = Path(f"/sys/devices/system/cpu/cpu0/cache/index{index}/size").read_text().strip()
+            return int(size[:-1]) * (1024 if size.endswith("M") else 1) if size[-1] in "KM" else int(size)
+        except (OSError, ValueError, IndexError):
+            return None
+
+    model = None
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        import llvmlite.binding as llvm
+        import numba
+        llvm_cpu, numba_version = llvm.get_host_cpu_name(), numba.__version__
+    except ImportError:
+        llvm_cpu = numba_version = None
+    return dict(cpu_model=model or platform.processor() or platform.machine(), llvm_cpu=llvm_cpu,
+                cores=os.cpu_count(), l2_kib_per_core=cache_kib(2), l3_kib=cache_kib(3),
+                platform=platform.platform(), python=platform.python_version(), numba=numba_version)
+
+
+def git_state(root):
+    """``(commit, dirty)`` of the git work tree at ``root`` (``("unknown", None)`` outside one)."""
+    import subprocess
+
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
+                                timeout=10).stdout.strip()
+        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                                capture_output=True, text=True, timeout=10).stdout
+    except (OSError, subprocess.SubprocessError):
+        return "unknown", None
+    return (commit or "unknown"), (bool(status.strip()) if commit else None)
+
+
+def job_times(benchmark_dir):
+    """``(wall_s, job_s, jobs)`` of the jobs whose Snakemake ``benchmark:`` files are under ``benchmark_dir``:
+    the span from the first job's start (its file's time less its seconds) to the last file, the sum of
+    the jobs' seconds and their number (``(nan, 0, 0)`` without any)."""
+    starts, ends, total, n = [], [], 0.0, 0
+    for f in Path(benchmark_dir).rglob("*.tsv"):
+        lines = f.read_text().splitlines()
+        if len(lines) < 2:
+            continue
+        try:
+            s = float(lines[-1].split("\t")[0])
+        except ValueError:
+            continue
+        end = f.stat().st_mtime
+        starts.append(end - s)
+        ends.append(end)
+        total += s
+        n += 1
+    if not n:
+        return float("nan"), 0.0, 0
+    return max(ends) - min(starts), total, n
+
+
+def run_commits(run_files):
+    """``{commit: runs}`` of the ``git_commit`` attribute of run files (``unknown`` where absent)."""
+    import h5py
+
+    out = {}
+    for f in run_files:
+        try:
+            with h5py.File(f, "r") as h:
+                c = h.attrs.get("git_commit", "unknown")
+        except OSError:
+            c = "unreadable"
+        c = c.decode() if isinstance(c, bytes) else str(c)
+        out[c] = out.get(c, 0) + 1
+    return out
+
+
+def page_name(rel):
+    """The page name of a Markdown output (``rel``: its path under ``results/``)."""
+    if rel in PAGE_NAMES:
+        return PAGE_NAMES[rel]
+    parts = Path(rel).with_suffix("").parts
+    return "_".join(parts) + ".md"
+
+
+def _rewrite_links(text, source_dir, results):
+    """Point the figure links of a page that lived in ``source_dir`` (under ``results``) at ``figures/``."""
+    def sub(m):
+        target = (Path(source_dir) / m.group(2)).resolve()
+        try:
+            rel = target.relative_to(Path(results).resolve() / "figures")
+        except ValueError:
+            return m.group(0)
+        return f"{m.group(1)}(figures/{rel.as_posix()})"
+
+    return re.sub(r"(!?\[[^\]]*\])\(([^)\s]+)\)", sub, text)
+
+
+def collect_record(results, outputs, out, config, benchmark_dir="benchmarks", root="."):
+    """Write the record ``out`` (module doc) from the workflow outputs ``outputs`` (paths, under
+    ``results``); ``config``: the workflow config (its hash is stamped). Returns the stamp."""
+    from datetime import datetime, timezone
+
+    results, out = Path(results), Path(out)
+    tmp = out.with_name(out.name + ".part")
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    try:
+        (tmp / "data").mkdir(parents=True)
+        (tmp / "figures").mkdir()
+        pages = {}
+        for f in sorted(set(outputs)):
+            p = Path(f)
+            rel = p.relative_to(results).as_posix() if p.is_absolute() or p.parts[0] == results.name else p.as_posix()
+            src = results / rel if not p.exists() else p
+            if not src.exists():
+                raise FileNotFoundError(f"record: {src} (an output of the workflow) is missing")
+            if src.suffix == ".png":
+                shutil.copy2(src, tmp / "figures" / src.name)
+            elif src.suffix == ".md":
+                pages[page_name(rel)] = rel
+                dest = tmp / "data" / rel
+                dest.parent.mkdir(parents=True, exist_ok=True)
+                dest.write_text(_rewrite_links(src.read_text(), src.parent, results))
+            elif src.suffix in (".csv", ".json", ".h5", ".yaml") or src.name.endswith(".csv-metadata.json"):
+                dest = tmp / "data" / rel
+                dest.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(src, dest)
+        wall, job_s, jobs = job_times(benchmark_dir)
+        commit, dirty = git_state(root)
+        runs = sorted(str(p) for p in (results / "runs").rglob("*.h5")) if (results / "runs").exists() else []
+        config_hash = hashlib.sha256(json.dumps(config, sort_keys=True, default=repr).encode()).hexdigest()
+        stamp = dict(commit=commit, dirty=dirty, run_commits=run_commits(runs), runs=len(runs), machine=machine(),
+                     wall_time_s=wall, job_seconds=job_s, jobs=jobs,
+                     date=datetime.now(timezone.utc).strftime("%Y-%m-%d"), config_sha256=config_hash, pages=pages)
+        (tmp / "stamp.json").write_text(json.dumps(stamp, indent=1, sort_keys=True) + "\n")
+        for name, text in render(tmp).items():
+            (tmp / name).write_text(text)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    if out.exists():
+        shutil.rmtree(out)
+    os.replace(tmp, out)  # a killed job leaves out.part, never a record that looks finished
+    return stamp
+
+
+# ----------------------------------------------------------------------------- pages from the data
+def _hms(s):
+    if s != s:  # NaN: no benchmark files
+        return "unknown"
+    h, rem = divmod(int(round(s)), 3600)
+    return f"{h} h {rem // 60:02d} min" if h else f"{rem // 60} min {rem % 60:02d} s"
+
+
+def stamp_line(stamp):
+    """The line every page starts with: commit, machine, wall time."""
+    m = stamp["machine"]
+    commits = stamp.get("run_commits") or {}
+    one = (f"every one of its {stamp['runs']} run files made at this commit" if set(commits) == {stamp["commit"]}
+           else f"run files from commits {', '.join(f'{c[:10]} ({n})' for c, n in sorted(commits.items()))}")
+    dirty = " with uncommitted changes" if stamp.get("dirty") else ""
+    return (f"> Record of commit `{stamp['commit'][:10]}`{dirty} ({one}), made {stamp['date']} on "
+            f"{m['cpu_model']} ({m['cores']} cores, Python {m['python']}, numba {m['numba']}): "
+            f"{_hms(stamp['wall_time_s'])} wall time, {stamp['job_seconds']:.0f} s of {stamp['jobs']} jobs. "
+            "Generated from the record's data (jcfpm.reporting.record); do not edit by hand.\n")
+
+
+def headline(data):
+    """The headline numbers of a record's ``data/`` folder: a list of ``(quantity, value, source)`` rows,
+    each computed from a table or summary there (a quantity whose source is missing is left out)."""
+    import pandas as pd
+
+    from .tables import read_table
+
+    data = Path(data)
+    rows = []
+    t51 = data / "tables" / "table_5_1.csv"
+    if t51.exists():
+        rows += _table_5_1_rows(read_table(t51))
+    prem = data / "premise" / "summary.json"
+    if prem.exists():
+        s = json.loads(prem.read_text())
+        ratio = dict(zip(s["gamma"], s["ratio"]))
+        rows.append(("UCS/UTS over γ " + ", ".join(f"{g:g}" for g in s["gamma"]),
+                     ", ".join(f"{ratio[g]:.2f}" for g in s["gamma"]), "premise/summary.json"))
+    conf = data / "confinement" / "summary.json"
+    if conf.exists():
+        fit = json.loads(conf.read_text())["fit"]
+        rows.append(("confinement slope k (Mohr-Coulomb fit, σ3 ≤ "
+                     f"{fit['sigma3_max_mpa']:g} MPa; Richart 4.1)", f"{fit['k']:.2f} ± {fit['k_se']:.2f}",
+                     "confinement/summary.json"))
+    for f in sorted((data / "tables").glob("*_k.csv")):
+        t = read_table(f)
+        key = t.columns[0]
+        rows.append((f"confinement slope per {key} ({f.stem[:-2]})",
+                     ", ".join(f"{r[key]} {r['k']:.2f}" for _, r in t.iterrows() if pd.notna(r["k"])),
+                     f"tables/{f.name}"))
+    return rows
+
+
+def _table_5_1_rows(t):
+    """Table 5.1's UCS and strain at peak (its CSV: quantity ``ucs`` [Pa] / ``strain_at_peak`` [1], jcfpm mean
+    and spread over the seeds, the experiment) as headline rows."""
+    out = []
+    for _, r in t.iterrows():
+        if r["quantity"] == "ucs":
+            out.append(("UCS, calibration case (Table 5.1)", f"{r['jcfpm_mean'] / 1e6:.2f} ± "
+                        f"{r['jcfpm_spread'] / 1e6:.2f} MPa (experiment {r['experiment'] / 1e6:.2f} MPa)",
+                        "tables/table_5_1.csv"))
+        elif r["quantity"] == "strain_at_peak":
+            out.append(("strain at peak, calibration case (Table 5.1)", f"{r['jcfpm_mean']:.5f} ± "
+                        f"{r['jcfpm_spread']:.5f} (experiment {r['experiment']:.5f})", "tables/table_5_1.csv"))
+    return out
+
+
+def render(record):
+    """Every page of a record folder (``data/``, ``figures/``, ``stamp.json``): ``{file name: text}``."""
+    record = Path(record)
+    stamp = json.loads((record / "stamp.json").read_text())
+    head = stamp_line(stamp)
+    out = {}
+    for name, rel in sorted(stamp["pages"].items()):
+        out[name] = head + "\n" + (record / "data" / rel).read_text()
+    rows = headline(record / "data")
+    lines = ["# The results of record", "", head, "## Headline numbers", "",
+             "| quantity | value | from |", "|---|---|---|"]
+    lines += [f"| {q} | {v} | `{s}` |" for q, v, s in rows]
+    lines += ["", "## Pages", ""] + [f"- [{n}]({n})" for n in sorted(stamp["pages"])]
+    lines += ["", f"Figures: {len(list((record / 'figures').glob('*.png')))} in [figures/](figures/); data "
+              "(summary.h5, every table as CSV with its units, each study's summary.json) in [data/](data/).", ""]
+    out["README.md"] = "\n".join(lines)
+    return out
+
+
+def readme_block(record):
+    """README's results block (between :data:`BEGIN` and :data:`END`) of a record folder."""
+    stamp = json.loads(Path(record, "stamp.json").read_text())
+    rows = headline(Path(record) / "data")
+    lines = [BEGIN, f"Results of record (commit `{stamp['commit'][:10]}`, {stamp['machine']['cpu_model']}, "
+             f"{stamp['machine']['cores']} cores, {_hms(stamp['wall_time_s'])}; "
+             "[docs/record/](docs/record/README.md)):", ""]
+    lines += [f"- {q}: {v}" for q, v, _ in rows]
+    return "\n".join(lines + [END])
+
+
+def replace_block(text, block):
+    """``text`` with the part between the markers (included) replaced by ``block``; ValueError without them."""
+    i, j = text.find(BEGIN), text.find(END)
+    if i < 0 or j < i:
+        raise ValueError(f"README: no {BEGIN} ... {END} block to write the record's numbers into")
+    return text[:i] + block + text[j + len(END):]
+
+
+def publish(record, docs, readme=None):
+    """Copy the record folder into ``docs`` (replacing it) and write README's block; returns the pages."""
+    record, docs = Path(record), Path(docs)
+    if docs.exists():
+        shutil.rmtree(docs)
+    shutil.copytree(record, docs)
+    if readme:
+        text = Path(readme).read_text()
+        with atomic_path(readme) as tmp:
+            Path(tmp).write_text(replace_block(text, readme_block(docs)))
+    return sorted(p.name for p in docs.glob("*.md"))
+
+
+def main(argv=None):
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m jcfpm.reporting.record",
+                                 description="publish a record folder (snakemake -j2 record) into the docs")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("publish", help="copy RECORD into DOCS and write README's results block")
+    p.add_argument("record", help="the record folder (results/record)")
+    p.add_argument("docs", help="where it goes (docs/record; replaced)")
+    p.add_argument("--readme", help="README with a record block to write (README.md)")
+    a = ap.parse_args(argv)
+    pages = publish(a.record, a.docs, a.readme)
+    print(f"{a.docs}: {len(pages)} pages ({', '.join(pages)})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
