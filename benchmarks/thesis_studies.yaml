@@ -1,4 +1,4 @@
-# Timing config of issue 20: config/config.yaml with only the thesis chapter-5 studies (calibration, size, gamma,
+# Timing config of the thesis studies: config/config.yaml with only the thesis chapter-5 studies (calibration, size, gamma,
 # cohesion, packing, fuzz), their 18 packings, no stability study and no Table 4.2 extra packings:
 #   snakemake -j2 --configfile benchmarks/thesis_studies.yaml   (docs/performance.md, "Thesis studies")
 base: none               # the whole configuration, not layered on config/config.yaml (docs/studies.md)

@@ -66,13 +66,14 @@ infer:                     # `snakemake -j2 infer` (not part of `all`): the post
   iterations: 6            # 0: Sobol points of the prior; each later one drawn from the posterior so far
   sampler_seed: 1          # seed of the Sobol scrambling and of the proposals
 sensitivity:               # `snakemake -j2 sensitivity`: Morris screening (SALib) of six micro parameters, jcfpm.studies.sensitivity, docs/sensitivity.md
-  in_all: false            # not part of `snakemake -j2`: 140 runs of the 1.25 mm cylinder, 12 117 s of runs (about 1 h 40 min on 2 cores; docs/sensitivity.md)
+  in_all: false            # not part of `snakemake -j2`: 210 runs of the 1.25 mm cylinder (uniaxial and tension 12 117 s of runs, about 1 h 40 min on 2 cores; the confined runs about as much again; docs/sensitivity.md)
   packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case's packing
   seeds: 1                 # packings per design point (outputs are their mean; the same packing at every point)
   trajectories: 10         # Morris trajectories r: r (k + 1) = 70 design points for k = 6 parameters
   levels: 4                # grid levels per parameter (SALib num_levels)
   design_seed: 1           # seed of the design and of the bootstrap of mu_star_conf
-  scenes: [uniaxial, tension]  # tests at every point: UCS, modulus, strain at peak, Poisson's ratio; UTS
+  scenes: [uniaxial, tension, confined]  # tests at every point: UCS, modulus, strain at peak, Poisson's ratio; UTS; sigma_1 at confining_pressure and k
+  confining_pressure: 4.0e+6   # sigma_3 of the confined runs [Pa]: k = (sigma_1 - UCS) / sigma_3, the secant over 0-4 MPa
   num_resamples: 1000      # bootstrap resamples of the confidence interval of mu_star
   ranges:                  # [lower, upper] in the parameter's unit, around Table 4.4 / 4.5
     young: [10.0e+9, 24.0e+9]               # particle Young's modulus E [Pa] (17 GPa)
@@ -97,8 +98,9 @@ studies:
   size:                    # Fig. 5.4-5.7: particle size
     description: effect of particle size
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
-    vary: {radius: [0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]}      # radii [m]
-    seeds: 1               # one seed below 1.25 mm (the 1.25 mm seeds come from the calibration runs)
+    vary: {radius: [0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]}   # radii [m]; 0.25 mm: Table 4.2's finest, which the thesis did not run
+    seeds: 3               # seeds per radius (the 1.25 mm seeds are the calibration runs)
+    seeds_of: {radius: {0.25e-3: 1}}   # one 0.25 mm run (1.6 M spheres): about 6 h on 2 cores, checkpointed (docs/studies.md)
   gamma:                   # Fig. 5.9: interaction range
     description: influence of the interaction range
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # base packing
@@ -160,6 +162,18 @@ studies:
     params: {scene: confined, stop_fraction: 0.7, max_strain: 0.02}   # stop 30 % past the peak (a confined specimen keeps much of it); room for the later peaks
     vary: {confining_pressure: [0.0, 0.5e+6, 1.0e+6, 2.0e+6, 4.0e+6, 8.0e+6]}   # sigma_3 [Pa]; 0: the uniaxial test in the confined scene
     seeds: 3               # seeds per pressure (the calibration case's packings)
+  shape_confinement:       # the confinement slope k = d sigma_1 / d sigma_3 of each shape (jcfpm.studies.slopes, `snakemake -j2 slopes`)
+    description: confined compression of each particle shape, the slope k
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the shape study's packings
+    params: {scene: confined, stop_fraction: 0.7, max_strain: 0.02}   # as the confinement study (its sphere runs are shared)
+    vary: {clump: [none, dimer, trimer, tetrahedron], confining_pressure: [0.0, 2.0e+6]}   # template x sigma_3 [Pa]: k is the chord over 0-2 MPa
+    seeds: 1               # one seed: a clump's or graded confined run at 2 MPa takes 10-20 min on one core
+  grading_confinement:     # the confinement slope k of the graded packings
+    description: confined compression of the graded packings, the slope k
+    packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the grading study's packings
+    params: {scene: confined, stop_fraction: 0.7, max_strain: 0.02}   # as the confinement study
+    vary: {grading: [none, fuller_05, fuller_03], confining_pressure: [0.0, 2.0e+6]}   # grading curve x sigma_3 [Pa]
+    seeds: 1               # as shape_confinement
   splitting:               # Brazilian splitting strength against direct tension and the UCS (jcfpm.studies.splitting, `snakemake -j2 splitting`)
     description: splitting (Brazilian) and direct tensile strength of the calibration case
     packing: {method: random, radius: 1.25e-3, fuzz: 0.0}   # the calibration case's packings (their UCS: the calibration study's runs)
