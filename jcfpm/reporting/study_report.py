@@ -10,13 +10,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import thesis
-from .figures import plot_study_curves, plot_trend, sequential_colours
 from ..io import FINISHED as OK
 from ..io import atomic_path
+from . import thesis
+from .convergence import convergence, size_table
+from .figures import plot_study_curves, plot_trend, sequential_colours
 from .results import load_curve, study_table
 from .tables import markdown, variant_values, write_table
-
 
 
 def _mm(r):
@@ -144,6 +144,11 @@ CSV_UNITS = {
     "table_5_2": dict(names={"random_pct": "solid_fraction_random_pct", "hexagonal_pct": "solid_fraction_hexagonal_pct",
                              "thesis_random_pct": "thesis_solid_fraction_random_pct",
                              "thesis_hexagonal_pct": "thesis_solid_fraction_hexagonal_pct"}),
+    "size_convergence": dict(units={"seeds": ("1", "packing seeds that passed their peak"),
+                                    "resolution": ("1", "specimen diameter over particle diameter D/d"),
+                                    "strain_at_peak": ("1", "strain at the peak, seed mean"),
+                                    "strain_at_peak_std": ("1", "strain at the peak, sample std over the seeds")},
+                             names={"young_gpa": "young_modulus_gpa", "young_gpa_std": "young_modulus_gpa_std"}),
     # a study table (jcfpm.reporting.results.study_table): its E is the specimen's modulus, not the particles' E
     "study": dict(names={"young_gpa": "young_modulus_gpa", "young_gpa_std": "young_modulus_gpa_std",
                          "peak_mpa": "peak_stress_mpa", "peak_mpa_std": "peak_stress_mpa_std"}),
@@ -160,6 +165,8 @@ def make_tables(df, packs, params, outdir):
               "table_5_2": ("Table 5.2: solid fraction, random against hexagonal", table_5_2(packs))}
     for study in df.study.unique():
         tables[f"study_{study}"] = (f"Study '{study}': mean, spread (std) and range over seeds", study_table(df, study))
+    if "size" in set(df.study):
+        tables["size_convergence"] = ("Size study against resolution D/d (seed mean and std)", size_table(df))
     md = ["# jcfpm study tables", ""]
     for name, (title, t) in tables.items():
         # an empty table still gets its file (its header), so the workflow's outputs are complete
@@ -380,6 +387,11 @@ def make_report(df, tables, path, figures=()):
         if txt:
             lines += [f"jcfpm: {txt}.", ""]
         lines += [markdown(t, floatfmt=".4g"), ""]
+        conv = tables.get("size_convergence") if study == "size" else None
+        if conv is not None and not conv.empty:
+            lines += ["### Convergence with resolution (thesis 5.2: \"further decrease in particle size does not "
+                      "affect the material response\")", "", convergence(conv)["text"], "",
+                      markdown(conv, floatfmt=".4g"), ""]
         if "status" in t and t.status.astype(str).str.startswith("no failure").any():
             lines += ["Variants marked *no failure reached* stopped at `max_strain` or `max_steps` before the "
                       "post-peak drop: their UCS column is the peak so far, not a strength (raise `max_strain`).", ""]
@@ -431,7 +443,8 @@ CRACK_FIGURES = ["map", "curve", "slice", "events", "gutenberg_richter", "densit
 def table_files(studies):
     """Tables 4.2, 4.5, 5.1, 5.2, one table per study (``studies``: their names, in config order),
     ``summary.md``."""
-    names = THESIS_TABLES + [f"study_{s}" for s in dict.fromkeys(studies)]
+    names = THESIS_TABLES + [f"study_{s}" for s in dict.fromkeys(studies)] + (["size_convergence"] if "size" in studies
+                                                                              else [])
     return [f"results/tables/{n}.csv" for n in names] + ["results/tables/summary.md"]
 
 
