@@ -30,8 +30,9 @@ def get_scene(name):
         raise KeyError(f"scene {name!r}: not registered; registered: {', '.join(SCENES)}") from None
 
 
-def run_test(positions, radii, params, attrs=None, progress=None, on_sample=None):
+def run_test(positions, radii, params, attrs=None, progress=None, on_sample=None, clump_id=None):
     """Run the test ``params['scene']`` on a packing: ``dict(attrs, params, history, final)``
-    (see :meth:`jcfpm.scenes.base.LoadTest.result`)."""
-    test = get_scene(params.get("scene", "uniaxial"))(positions, radii, params, attrs)
+    (see :meth:`jcfpm.scenes.base.LoadTest.result`); ``clump_id``: the clump of each sphere of a clump
+    packing (:func:`jcfpm.io.read_clumps`), None for spheres."""
+    test = get_scene(params.get("scene", "uniaxial"))(positions, radii, params, attrs, clump_id=clump_id)
     return test.run(progress=progress, on_sample=on_sample)

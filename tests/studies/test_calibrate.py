@@ -252,3 +252,16 @@ def test_uniqueness_compares_the_starts_without_and_with_the_extra_target():
     text = uniqueness_text(u)
     assert "γ = 1.45: with [%]" in text and "Converged: without 2/3, with 3/3." in text
     assert uniqueness({"experiment": cases["experiment"]}, "experiment") is None
+
+
+def test_a_clump_packing_is_calibrated_as_clumps(tmp_path):
+    """A dimer packing's members overlap within their clumps: calibrate reads its clumps, and every evaluation
+    runs them (its modulus is the clump run's, not the one of the same spheres unclumped)."""
+    p = tmp_path / "dimers.h5"
+    pack(p, "random", 1e-3, seed=1, clump="dimer", shape="box", box=(0.01, 0.01, 0.02))
+    pos, rad, attrs = io.read_packing(p)
+    params = validate_params(BASE)
+    clumped = run_uniaxial(pos, rad, params, attrs, clump_id=io.read_clumps(p))["attrs"]["young_modulus"]
+    res = calibrate([p], params=BASE, free={"young": None}, targets={"young_modulus": clumped},
+                    tolerance={"young_modulus": 1e-9}, max_evaluations=1, out_dir=tmp_path / "cal", log=lambda m: None)
+    assert res["young_modulus_mean"] == pytest.approx(clumped, rel=1e-12)  # the start point: the clump run itself

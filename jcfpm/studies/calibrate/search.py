@@ -84,7 +84,8 @@ class _Done(Exception):
 class Calibration:
     """Calibrate ``free`` parameters so that the seed-mean response meets ``targets``.
 
-    packings : list of ``(positions (n,3) [m], radii (n,) [m], attrs)``, one per seed
+    packings : list of ``(positions (n,3) [m], radii (n,) [m], attrs[, clump_id (n,)])``, one per seed (clump_id:
+        :func:`jcfpm.io.read_clumps` of a clump packing; left out or None for spheres)
     base : parameter dict (start values of the free parameters included)
     free : ``{name: (lo, hi)}`` (see :data:`FREE_DEFAULTS`)
     targets : ``{ucs, strain_at_peak, young_modulus}`` and/or ``curve = (strain, stress)``
@@ -97,7 +98,8 @@ class Calibration:
 
     def __init__(self, packings, base, free, targets, tolerance=None, max_evaluations=12, secant_steps=4,
                  tie_strengths=True, cache=None, log=print, curve_keys=("ucs", "strain_at_peak"), curve_post_peak=None):
-        self.packings = packings
+        # (positions, radii, attrs[, clump ids]): a packing of spheres may leave its clump ids out
+        self.packings = [tuple(p) + (None,) * (4 - len(p)) for p in packings]
         self.base = validate_params(base)
         self.free = check_free(free)
         targets, tol = check_targets(targets, tolerance)
@@ -172,8 +174,8 @@ class Calibration:
         replay = rows is not None
         if rows is None:
             rows = []
-            for i, (pos, rad, attrs) in enumerate(self.packings):
-                res = run_test(pos, rad, dict(params, scene="uniaxial"), attrs)
+            for i, (pos, rad, attrs, clumps) in enumerate(self.packings):
+                res = run_test(pos, rad, dict(params, scene="uniaxial"), attrs, clump_id=clumps)
                 a, h = res["attrs"], res["history"]
                 self.log(f"  evaluation {len(self.evaluations) + 1}, seed {i + 1}/{len(self.packings)}: "
                          f"{a['status']}, UCS {a['ucs'] / 1e6:.3f} MPa at strain {a['strain_at_peak']:.5f} "
@@ -182,7 +184,7 @@ class Calibration:
                                  young_modulus=a["young_modulus"], wall_time_s=a["wall_time_s"], steps=int(a["steps"]),
                                  strain=h["strain"].tolist(), stress=h["stress"].tolist()))
                 if "tension" in self.scenes:  # the same packing in direct tension
-                    t = run_test(pos, rad, dict(params, scene="tension"), attrs)["attrs"]
+                    t = run_test(pos, rad, dict(params, scene="tension"), attrs, clump_id=clumps)["attrs"]
                     self.log(f"  evaluation {len(self.evaluations) + 1}, seed {i + 1}/{len(self.packings)}, tension: "
                              f"{t['status']}, UTS {t['uts'] / 1e6:.3f} MPa ({t['wall_time_s']:.0f} s)")
                     rows[-1].update(uts=t["uts"], uts_status=t["status"], uts_strain_at_peak=t["strain_at_peak"],
@@ -407,9 +409,9 @@ def _ok_curves(ev):
 def _eval_key(packings, params, scenes=("uniaxial",)):
     """Cache key of one evaluation: the run fingerprints (packing and parameters) of its seeds, and of
     their tension runs when the evaluation has them."""
-    text = "".join(fingerprint(p[0], p[1], params) for p in packings)
+    text = "".join(fingerprint(p[0], p[1], params, p[3]) for p in packings)
     for sc in scenes[1:]:
-        text += "".join(fingerprint(p[0], p[1], dict(params, scene=sc)) for p in packings)
+        text += "".join(fingerprint(p[0], p[1], dict(params, scene=sc), p[3]) for p in packings)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -454,8 +456,9 @@ def calibrate(packing_files, params, free, targets, out_dir, tolerance=None, max
     packings = []
     for path in packing_files:
         pos, rad, attrs = io.read_packing(path)
-        check_packing(pos, rad, attrs, path)
-        packings.append((pos, rad, attrs))
+        clumps = io.read_clumps(path)  # a clump packing: its members may overlap each other
+        check_packing(pos, rad, attrs, path, clumps)
+        packings.append((pos, rad, attrs, clumps))
     out_dir.mkdir(parents=True, exist_ok=True)
     cal = Calibration(packings, params, free, targets, tolerance, max_evaluations, secant_steps, tie_strengths,
                       cache=out_dir / "evaluations.jsonl", log=log, curve_keys=curve_keys,
