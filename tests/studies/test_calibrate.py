@@ -265,3 +265,11 @@ def test_a_clump_packing_is_calibrated_as_clumps(tmp_path):
     res = calibrate([p], params=BASE, free={"young": None}, targets={"young_modulus": clumped},
                     tolerance={"young_modulus": 1e-9}, max_evaluations=1, out_dir=tmp_path / "cal", log=lambda m: None)
     assert res["young_modulus_mean"] == pytest.approx(clumped, rel=1e-12)  # the start point: the clump run itself
+
+
+def test_a_text_clump_packing_without_its_discretization_is_refused(tmp_path):
+    p = tmp_path / "clumps.txt"
+    p.write_text("".join(f"{0.002 * i} 0 0 0.001 {i // 2}\n" for i in range(12)))  # x y z r clumpId: dimers
+    with pytest.raises(InputError, match="clumps, but no clump_discretization"):
+        calibrate([p], params=BASE, free={"young": None}, targets={"young_modulus": 1e10}, out_dir=tmp_path / "c",
+                  log=lambda m: None)

@@ -457,6 +457,10 @@ def calibrate(packing_files, params, free, targets, out_dir, tolerance=None, max
     for path in packing_files:
         pos, rad, attrs = io.read_packing(path)
         clumps = io.read_clumps(path)  # a clump packing: its members may overlap each other
+        if clumps is not None and "clump_discretization" not in attrs:
+            raise InputError(f"packing {path}: clumps, but no clump_discretization (the grid of their mass "
+                             "properties; a Yade text file has none): give calibrate a jcfpm HDF5 clump packing, "
+                             "which records it (jcfpm pack --clump)")
         check_packing(pos, rad, attrs, path, clumps)
         packings.append((pos, rad, attrs, clumps))
     out_dir.mkdir(parents=True, exist_ok=True)
