@@ -57,7 +57,7 @@ def test_full_config_expands_with_the_default_run_shared_and_the_thesis_runs_unc
     assert len(stab) == 27 + 40 + 32 + 16 and sum(r["owner"] for r in stab) == 23 + 40 + 24 + 8
     index = stability_index(cfg, runs, stab)
     radius = [r for r in index if r["knob"] == "radius"]
-    assert sorted(r["value"] for r in radius) == [0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]
+    assert sorted(r["value"] for r in radius) == [0.25e-3, 0.5e-3, 0.75e-3, 1.0e-3, 1.25e-3]
     assert [r["path"] for r in radius if r["value"] == 1.25e-3] == [cal]
     assert sorted(r["value"] for r in index if r["kind"] == "seed") == [1, 2, 3]
     out = output_files(cfg)
