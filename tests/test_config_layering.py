@@ -63,10 +63,11 @@ def test_every_study_is_a_target_and_the_report_targets_keep_their_rules(wd):
 
 @pytest.mark.parametrize("target, total", [("all", 62), ("stability", 34), ("calibrate", 8), ("premise", 6),
                                            ("confinement", 6), ("poisson", 7), ("splitting", 1),
-                                           ("sensitivity", 31)])
+                                           ("sensitivity", 31), ("slopes", 1), ("record", 101)])
 def test_the_quick_profile_stands_alone(wd, target, total):
     """config/quick.yaml says `base: none`: merged over config/config.yaml it would keep the full study's studies.
-    (all: the shape and grading studies add a clump and a graded packing and their two runs.)"""
+    (all: the shape and grading studies add a clump and a graded packing and their two runs; slopes: no slope
+    study, the target alone; record: every study's jobs and the record job.)"""
     assert job_counts(run_snakemake(wd, "-n", "--profile", "profiles/quick", target, configfile=None))["total"] == total
 
 
