@@ -36,10 +36,10 @@ import sys
 from pathlib import Path
 
 from ..io import atomic_path
+from .tables import sidecar_path
 
 BEGIN, END = "<!-- record:begin -->", "<!-- record:end -->"
-#: results files that are pages: path under results/ -> page name (every other ``*.md`` output: its path
-#: with ``/`` as ``_``, ``report.md`` as ``_report.md``: ``confinement/report.md`` -> ``confinement_report.md``)
+#: results files that are pages: path under results/ -> page name (every other ``*.md`` output: :func:`page_name`)
 PAGE_NAMES = {"report.md": "study_report.md", "tables/summary.md": "study_tables.md"}
 
 
@@ -86,7 +86,9 @@ def git_state(root):
                                 capture_output=True, text=True, timeout=10).stdout
     except (OSError, subprocess.SubprocessError):
         return "unknown", None
-    return (commit or "unknown"), (bool(status.strip()) if commit else None)
+    if not re.fullmatch(r"[0-9a-f]{40}", commit):  # not a repository, or one without a commit
+        return "unknown", None
+    return commit, bool(status.strip())
 
 
 def job_times(benchmark_dir):
@@ -129,10 +131,16 @@ def run_commits(run_files):
 
 
 def page_name(rel):
-    """The page name of a Markdown output (``rel``: its path under ``results/``)."""
+    """The page name of a Markdown output (``rel``: its path under ``results/``): :data:`PAGE_NAMES`, else
+    ``tables/X.md`` as ``X_table.md``, ``D/report.md`` as ``D_report.md``, ``D/X.md`` as ``X_report.md``."""
     if rel in PAGE_NAMES:
         return PAGE_NAMES[rel]
     parts = Path(rel).with_suffix("").parts
+    if len(parts) == 2:
+        folder, stem = parts
+        if folder == "tables":
+            return f"{stem}_table.md"
+        return f"{folder}_report.md" if stem == "report" else f"{stem}_report.md"
     return "_".join(parts) + ".md"
 
 
@@ -175,10 +183,13 @@ def collect_record(results, outputs, out, config, benchmark_dir="benchmarks", ro
                 dest = tmp / "data" / rel
                 dest.parent.mkdir(parents=True, exist_ok=True)
                 dest.write_text(_rewrite_links(src.read_text(), src.parent, results))
-            elif src.suffix in (".csv", ".json", ".h5", ".yaml") or src.name.endswith(".csv-metadata.json"):
+            elif src.suffix in (".csv", ".json", ".h5", ".yaml"):
                 dest = tmp / "data" / rel
                 dest.parent.mkdir(parents=True, exist_ok=True)
                 shutil.copy2(src, dest)
+                side = sidecar_path(src)  # a CSV's units travel in its sidecar, which no rule declares
+                if src.suffix == ".csv" and side.exists():
+                    shutil.copy2(side, sidecar_path(dest))
         wall, job_s, jobs = job_times(benchmark_dir)
         commit, dirty = git_state(root)
         runs = sorted(str(p) for p in (results / "runs").rglob("*.h5")) if (results / "runs").exists() else []
@@ -243,6 +254,35 @@ def headline(data):
         rows.append(("confinement slope k (Mohr-Coulomb fit, σ3 ≤ "
                      f"{fit['sigma3_max_mpa']:g} MPa; Richart 4.1)", f"{fit['k']:.2f} ± {fit['k_se']:.2f}",
                      "confinement/summary.json"))
+    cal = data / "calibration" / "summary.json"
+    if cal.exists():
+        for name, c in json.loads(cal.read_text())["cases"].items():
+            par = c["parameters"]
+            fit = ", ".join(f"{k} {_si(k, v)}" for k, v in par.items())
+            rows.append((f"calibration case {name}" + ("" if c["converged"] else " (not converged)"),
+                         f"{fit}: UCS {c['ucs_mean'] / 1e6:.2f} MPa at strain {c['strain_at_peak_mean']:.5f}",
+                         "calibration/summary.json"))
+    poi = data / "poisson" / "summary.json"
+    if poi.exists():
+        m = json.loads(poi.read_text())["mapping"]["calibration"]
+        rows.append(("specimen Poisson's ratio, calibration case",
+                     f"{m['specimen_nu']:.3f} ± {m['specimen_nu_std']:.3f} (ks/kn {m['particle_nu']:g}); volume "
+                     f"reverses at {m['dilatancy_fraction']:.2f} of the peak", "poisson/summary.json"))
+    spl = data / "splitting" / "summary.json"
+    if spl.exists():
+        a = json.loads(spl.read_text())
+        rows.append(("splitting strength f_sp; f_sp / UTS", f"{a['f_sp_mpa']:.2f} ± {a['f_sp_std_mpa']:.2f} MPa; "
+                     f"{a['f_sp_over_uts']:.2f} ± {a['f_sp_over_uts_std']:.2f} (EC2 {a['ec2_f_sp_over_uts']:.2f})",
+                     "splitting/summary.json"))
+    conv = data / "tables" / "size_convergence.csv"
+    if conv.exists():
+        from .convergence import convergence
+
+        t = read_table(conv)
+        t = pd.DataFrame(dict(radius_mm=1e3 * t.radius, seeds=t.seeds, resolution=t.resolution,
+                              ucs_mpa=t.ucs / 1e6, ucs_mpa_std=t.ucs_std / 1e6))
+        rows.append(("size study: does the UCS level off? (thesis 5.2)", convergence(t)["text"],
+                     "tables/size_convergence.csv"))
     for f in sorted((data / "tables").glob("*_k.csv")):
         t = read_table(f)
         key = t.columns[0]
@@ -250,6 +290,15 @@ def headline(data):
                      ", ".join(f"{r[key]} {r['k']:.2f}" for _, r in t.iterrows() if pd.notna(r["k"])),
                      f"tables/{f.name}"))
     return rows
+
+
+def _si(name, v):
+    """A calibrated parameter in the unit a reader expects (MPa, GPa; as it is otherwise)."""
+    if name == "young":
+        return f"{v / 1e9:.3g} GPa"
+    if name in ("cohesion", "tensile_strength"):
+        return f"{v / 1e6:.3g} MPa"
+    return f"{v:.4g}"
 
 
 def _table_5_1_rows(t):

@@ -443,8 +443,8 @@ CRACK_FIGURES = ["map", "curve", "slice", "events", "gutenberg_richter", "densit
 def table_files(studies):
     """Tables 4.2, 4.5, 5.1, 5.2, one table per study (``studies``: their names, in config order),
     ``summary.md``."""
-    names = THESIS_TABLES + [f"study_{s}" for s in dict.fromkeys(studies)] + (["size_convergence"] if "size" in studies
-                                                                              else [])
+    studies = list(dict.fromkeys(studies))  # in config order, each once (a generator is read once)
+    names = THESIS_TABLES + [f"study_{s}" for s in studies] + (["size_convergence"] if "size" in studies else [])
     return [f"results/tables/{n}.csv" for n in names] + ["results/tables/summary.md"]
 
 

@@ -52,3 +52,10 @@ def test_without_a_radius_of_two_seeds_the_claim_cannot_be_judged():
     assert c["levels_off"] is None and "cannot be judged" in c["text"] and c["ucs_inf_mpa"] is None
     assert convergence(size_table(df[df.radius == 1e-3]))["levels_off"] is None  # one radius
     assert np.isnan(pooled_std(size_table(df)))
+
+
+def test_the_size_study_adds_its_convergence_table_to_the_workflow_outputs():
+    from jcfpm.reporting.study_report import table_files
+
+    assert "results/tables/size_convergence.csv" in table_files(s for s in ("calibration", "size"))  # a generator
+    assert "results/tables/size_convergence.csv" not in table_files(["calibration", "gamma"])

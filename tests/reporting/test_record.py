@@ -7,8 +7,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from jcfpm.reporting.record import (BEGIN, END, collect_record, headline, job_times, publish, readme_block, render,
-                                    replace_block)
+from jcfpm.reporting.record import (BEGIN, END, collect_record, headline, job_times, page_name, publish,
+                                    readme_block, render, replace_block)
 from jcfpm.reporting.study_report import CSV_UNITS
 from jcfpm.reporting.tables import write_table
 
@@ -40,8 +40,9 @@ def _results(tmp_path):
     for name, s, end in (("a.tsv", 100.0, 1_000_000.0), ("b.tsv", 50.0, 1_000_400.0)):
         (bench / name).write_text("s\th:m:s\n" + f"{s}\t0:00:00\n")
         os.utime(bench / name, (end, end))
+    # the CSV's sidecar is no declared output (its rule writes it beside the CSV): the record takes it along
     outputs = ["results/report.md", "results/tables/summary.md", "results/tables/table_5_1.csv",
-               "results/tables/table_5_1.csv-metadata.json", "results/confinement/report.md",
+               "results/confinement/report.md",
                "results/confinement/summary.json", "results/premise/summary.json",
                "results/figures/fig_5_2.png", "results/figures/confinement_envelope.png"]
     return res, outputs
@@ -63,6 +64,7 @@ def test_a_record_holds_the_data_the_stamped_pages_and_the_headline_numbers(tmp_
     assert stamp["jobs"] == 2 and stamp["wall_time_s"] == pytest.approx(500.0) and stamp["runs"] == 0
     assert sorted(stamp["pages"]) == ["confinement_report.md", "study_report.md", "study_tables.md"]
     assert (rec / "data" / "tables" / "table_5_1.csv").exists() and (rec / "figures" / "fig_5_2.png").exists()
+    assert (rec / "data" / "tables" / "table_5_1.csv-metadata.json").exists()
     for page in ("study_report.md", "confinement_report.md", "README.md"):
         text = (rec / page).read_text()
         assert "> Record of commit `unknown`" in text and "8 min 20 s wall time, 150 s of 2 jobs" in text, page
@@ -112,3 +114,10 @@ def test_the_shipped_record_is_its_data_regenerated():
     assert pages == {p: (rec / p).read_text() for p in pages}
     readme = (ROOT / "README.md").read_text()
     assert readme_block(rec) in readme
+
+
+def test_page_names_follow_the_results_layout():
+    assert page_name("report.md") == "study_report.md" and page_name("tables/summary.md") == "study_tables.md"
+    assert page_name("confinement/report.md") == "confinement_report.md"
+    assert page_name("tables/calibration.md") == "calibration_table.md"
+    assert page_name("stability/failure_cases.md") == "failure_cases_report.md"
