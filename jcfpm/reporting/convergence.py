@@ -21,7 +21,9 @@ import math
 import numpy as np
 import pandas as pd
 
-OK = ("ok",)
+from .tables import sample_std
+
+OK = ("ok",)  # runs that passed their peak (a max_strain run's peak is a lower bound)
 
 
 def size_table(df, study="size"):
@@ -34,11 +36,9 @@ def size_table(df, study="size"):
         diameter = math.sqrt(4.0 * area / math.pi) if area == area else math.nan  # a box: of the same area
         rows.append(dict(radius_mm=1e3 * r, seeds=len(g), resolution=diameter / (2.0 * r),
                          n_particles=float(g.n_particles.mean()),
-                         ucs_mpa=g.ucs.mean() / 1e6, ucs_mpa_std=g.ucs.std(ddof=1) / 1e6 if len(g) > 1 else math.nan,
-                         strain_at_peak=g.strain_at_peak.mean(),
-                         strain_at_peak_std=g.strain_at_peak.std(ddof=1) if len(g) > 1 else math.nan,
-                         young_gpa=g.young_modulus.mean() / 1e9,
-                         young_gpa_std=g.young_modulus.std(ddof=1) / 1e9 if len(g) > 1 else math.nan))
+                         ucs_mpa=g.ucs.mean() / 1e6, ucs_mpa_std=sample_std(g.ucs) / 1e6,
+                         strain_at_peak=g.strain_at_peak.mean(), strain_at_peak_std=sample_std(g.strain_at_peak),
+                         young_gpa=g.young_modulus.mean() / 1e9, young_gpa_std=sample_std(g.young_modulus) / 1e9))
     return pd.DataFrame(rows).sort_values("radius_mm").reset_index(drop=True) if rows else pd.DataFrame()
 
 

@@ -36,7 +36,7 @@ import sys
 from pathlib import Path
 
 from ..io import atomic_path
-from .tables import sidecar_path
+from .tables import read_table, sidecar_path
 
 BEGIN, END = "<!-- record:begin -->", "<!-- record:end -->"
 #: results files that are pages: path under results/ -> page name (every other ``*.md`` output: :func:`page_name`)
@@ -158,8 +158,9 @@ def _rewrite_links(text, source_dir, results):
 
 
 def collect_record(results, outputs, out, config, benchmark_dir="benchmarks", root="."):
-    """Write the record ``out`` (module doc) from the workflow outputs ``outputs`` (paths, under
-    ``results``); ``config``: the workflow config (its hash is stamped). Returns the stamp."""
+    """Write the record ``out`` (module doc) from the workflow outputs ``outputs`` (paths under ``results``, as
+    the rules name them: ``results/tables/...``); ``config``: the workflow config (its hash is stamped).
+    Returns the stamp."""
     from datetime import datetime, timezone
 
     results, out = Path(results), Path(out)
@@ -171,9 +172,8 @@ def collect_record(results, outputs, out, config, benchmark_dir="benchmarks", ro
         (tmp / "figures").mkdir()
         pages = {}
         for f in sorted(set(outputs)):
-            p = Path(f)
-            rel = p.relative_to(results).as_posix() if p.is_absolute() or p.parts[0] == results.name else p.as_posix()
-            src = results / rel if not p.exists() else p
+            src = Path(f)
+            rel = src.relative_to(results).as_posix()
             if not src.exists():
                 raise FileNotFoundError(f"record: {src} (an output of the workflow) is missing")
             if src.suffix == ".png":
@@ -234,8 +234,6 @@ def headline(data):
     """The headline numbers of a record's ``data/`` folder: a list of ``(quantity, value, source)`` rows,
     each computed from a table or summary there (a quantity whose source is missing is left out)."""
     import pandas as pd
-
-    from .tables import read_table
 
     data = Path(data)
     rows = []

@@ -123,20 +123,20 @@ def plot_envelopes(name, df, keys, table, png):
     save_figure(fig, png)
 
 
-def slopes_report(index, keys, table_csv, table_md, png):
-    """The slope table and figure of one slope study (``index``: its runs, entries of :func:`_index`;
-    ``keys``: the group keys); returns the table."""
+def slopes_report(name, index, keys):
+    """The slope table and figure of the slope study ``name`` (its files: :func:`study_outputs`; ``index``: its
+    runs, entries of :func:`_index`; ``keys``: the group keys); returns the table."""
+    o = study_outputs(name)
     runs = axial_runs(index)
     df = collect(runs)
     values = {r["path"]: r["values"] for r in index}
     for k in keys:
         df[k] = [values[f][k] for f in df.file]
     table = group_table(df, keys)
-    name = Path(table_csv).name.removesuffix("_k.csv")
-    md = write_table(table, table_csv, f"Confinement slope k per group, study {name}", ".4g", units=TABLE_UNITS)
-    with atomic_path(table_md) as tmp:
+    md = write_table(table, o["table"], f"Confinement slope k per group, study {name}", ".4g", units=TABLE_UNITS)
+    with atomic_path(o["table_md"]) as tmp:
         Path(tmp).write_text(md + "\n")
-    plot_envelopes(name, df, keys, table, png)
+    plot_envelopes(name, df, keys, table, o["envelope"])
     return table
 
 

@@ -5,11 +5,10 @@ from pathlib import Path
 sys.stdout = sys.stderr = open(snakemake.log[0], "w", buffering=1)  # line-buffered: the log shows progress live  # noqa: F821
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))  # this repository's jcfpm, in cluster jobs too  # noqa: F821
 
-from jcfpm.studies.slopes import slopes_report, study_outputs  # noqa: E402
+from jcfpm.studies.slopes import slopes_report  # noqa: E402
 
 for name, keys in snakemake.params["groups"].items():  # noqa: F821
-    o = study_outputs(name)
     index = [r for r in snakemake.params["index"] if r["study"] == name]  # noqa: F821
-    table = slopes_report(index, keys, o["table"], o["table_md"], o["envelope"])  # noqa: F821
+    table = slopes_report(name, index, keys)
     print(name)
     print(table.to_string())
