@@ -23,7 +23,6 @@ is read for the UCS.  Writes OUT/packing_statistics.csv / .md and OUT/fig_*.png.
 """
 import argparse
 import csv
-import math
 from pathlib import Path
 
 import h5py

@@ -17,8 +17,13 @@
     and the list of pages.
 ``stamp.json``
     commit (and whether the tree had uncommitted changes), the commits recorded in the run files (one
-    commit for a clean record), machine (CPU model, cores, Python, numba), wall time and job seconds
-    (from the jobs' ``benchmark:`` files), the date and the config's hash.
+    commit for a clean record) and, for each run commit other than the record's, the files of the code
+    a run executes (:func:`run_code`) that differ between the two (:func:`code_changes`: empty where a
+    record's runs made at several commits ran the same code), machine (CPU model, cores, Python, numba),
+    wall time and job seconds (from the jobs' ``benchmark:`` files), the date and the config's hash.
+``data/run_costs.csv``
+    what each run cost (:func:`run_costs`): spheres, threads, steps, the solver's wall time summed over
+    every sitting of a resumed run, and the job's peak memory.
 
 ``python -m jcfpm.reporting.record publish results/record docs/record --readme README.md`` copies the
 record into the repository's docs and writes README's results block between the markers
@@ -36,7 +41,7 @@ import sys
 from pathlib import Path
 
 from ..io import atomic_path
-from .tables import read_table, sidecar_path
+from .tables import read_table, sidecar_path, write_table
 
 BEGIN, END = "<!-- record:begin -->", "<!-- record:end -->"
 #: results files that are pages: path under results/ -> page name (every other ``*.md`` output: :func:`page_name`)
@@ -89,6 +94,123 @@ def git_state(root):
     if not re.fullmatch(r"[0-9a-f]{40}", commit):  # not a repository, or one without a commit
         return "unknown", None
     return commit, bool(status.strip())
+
+
+#: what a run's jobs execute: the scripts of the pack and simulate rules, and the modules they import
+RUN_SCRIPTS = ("workflow/scripts/pack.py", "workflow/scripts/simulate.py")
+
+
+def _imports(path, module):
+    """The absolute names of every module ``path`` imports (at its top and inside functions alike);
+    ``module``: its dotted name (``jcfpm.api``; a script: ``""``), for its relative imports."""
+    import ast
+
+    package = module if Path(path).name == "__init__.py" else module.rpartition(".")[0]
+    out = set()
+    for node in ast.walk(ast.parse(Path(path).read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parts = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join(parts + ([base] if base else []))
+            out.add(base)
+            out.update(f"{base}.{a.name}" for a in node.names)  # ``from . import x``: x may be a module
+        elif (isinstance(node, ast.Call) and getattr(node.func, "id", getattr(node.func, "attr", None)) == "import_module"
+              and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)):
+            name = node.args[0].value  # a registry's import_module(".jcfpm", __name__)
+            dots = len(name) - len(name.lstrip("."))
+            if dots:
+                parts = package.split(".")[: len(package.split(".")) - dots + 1]
+                name = ".".join(parts + [name[dots:]])
+            out.add(name)
+    return out
+
+
+def run_code(root):
+    """The repository files (paths relative to ``root``) a run's jobs may execute: :data:`RUN_SCRIPTS` and
+    every module of ``root``'s ``jcfpm`` package they import, directly or through other modules, at the
+    top of a module or inside a function, or by ``import_module`` with a literal name (a registry), read
+    from the source, so an import made only on some path counts too; with the ``__init__.py`` of each
+    package on the way."""
+    root = Path(root)
+
+    def source(name):
+        base = root.joinpath(*name.split("."))
+        for f in (base.with_suffix(".py"), base / "__init__.py"):
+            if f.exists():
+                return f
+        return None
+
+    files = set(RUN_SCRIPTS)
+    todo = [(root / s, "") for s in RUN_SCRIPTS]
+    seen = set()
+    while todo:
+        path, module = todo.pop()
+        for name in _imports(path, module):
+            parts = name.split(".")
+            if parts[0] != "jcfpm":
+                continue
+            for k in range(1, len(parts) + 1):  # jcfpm, jcfpm.scenes, jcfpm.scenes.base: each runs its file
+                sub = ".".join(parts[:k])
+                f = source(sub)
+                if f is not None and sub not in seen:
+                    seen.add(sub)
+                    files.add(f.relative_to(root).as_posix())
+                    todo.append((f, sub))
+    return sorted(files)
+
+
+def code_changes(root, commit, run_commits, files):
+    """``{run commit: [files]}``: for each commit of ``run_commits`` other than ``commit``, those of ``files``
+    that differ between it and ``commit`` (``None`` where git cannot compare the two: an unknown commit, a
+    commit not in this repository)."""
+    import subprocess
+
+    out = {}
+    for c in sorted(run_commits):
+        if c == commit:
+            continue
+        try:
+            got = subprocess.run(["git", "diff", "--name-only", c, commit, "--", *files], cwd=root,
+                                 capture_output=True, text=True, timeout=60)
+        except (OSError, subprocess.SubprocessError):
+            got = None
+        out[c] = sorted(got.stdout.split()) if got is not None and got.returncode == 0 else None
+    return out
+
+
+def run_costs(runs, benchmark_dir):
+    """One row per run file under ``runs`` (``results/runs``): run (its path there, no suffix), study, spheres,
+    threads, steps, the solver's wall time [s] (the run file's, summed over every sitting of a resumed run),
+    its core-hours (wall time x threads) and the job's peak resident memory [MiB] (``max_rss`` of the job's
+    ``benchmark:`` file, the last sitting's; NaN without one), costliest first."""
+    import numpy as np
+    import pandas as pd
+
+    from ..io import read_file_attrs
+
+    rows = []
+    for f in sorted(Path(runs).rglob("*.h5")):
+        run = f.relative_to(runs).with_suffix("").as_posix()
+        a = read_file_attrs(f)
+        try:
+            lines = (Path(benchmark_dir) / "simulate" / f"{run}.tsv").read_text().splitlines()
+            rss = float(lines[-1].split("\t")[lines[0].split("\t").index("max_rss")])
+        except (OSError, ValueError, IndexError):
+            rss = np.nan
+        rows.append(dict(run=run, study=run.split("/", 1)[0], n_particles=int(a["n_particles"]),
+                         threads=int(a["threads"]), steps=int(a["steps"]), wall_time_s=float(a["wall_time_s"]),
+                         max_rss_mib=rss))
+    t = pd.DataFrame(rows, columns=["run", "study", "n_particles", "threads", "steps", "wall_time_s", "max_rss_mib"])
+    t.insert(6, "core_hours", t.wall_time_s * t.threads / 3600.0)
+    return t.sort_values(["core_hours", "run"], ascending=[False, True]).reset_index(drop=True)
+
+
+RUN_COST_UNITS = dict(units={"threads": "1", "steps": "1", "wall_time_s": "s",
+                             "core_hours": ("h", "solver wall time times threads"),
+                             "max_rss_mib": ("MiB", "peak resident memory of the job (its last sitting)")})
 
 
 def job_times(benchmark_dir):
@@ -193,8 +315,14 @@ def collect_record(results, outputs, out, config, benchmark_dir="benchmarks", ro
         wall, job_s, jobs = job_times(benchmark_dir)
         commit, dirty = git_state(root)
         runs = sorted(str(p) for p in (results / "runs").rglob("*.h5")) if (results / "runs").exists() else []
+        commits = run_commits(runs)
+        changes = code_changes(root, commit, commits, run_code(root)) if commit != "unknown" else {}
+        if runs:
+            write_table(run_costs(results / "runs", benchmark_dir), tmp / "data" / "run_costs.csv",
+                        "What each run cost", **RUN_COST_UNITS)
         config_hash = hashlib.sha256(json.dumps(config, sort_keys=True, default=repr).encode()).hexdigest()
-        stamp = dict(commit=commit, dirty=dirty, run_commits=run_commits(runs), runs=len(runs), machine=machine(),
+        stamp = dict(commit=commit, dirty=dirty, run_commits=commits, run_code_changes=changes, runs=len(runs),
+                     machine=machine(),
                      wall_time_s=wall, job_seconds=job_s, jobs=jobs,
                      date=datetime.now(timezone.utc).strftime("%Y-%m-%d"), config_sha256=config_hash, pages=pages)
         (tmp / "stamp.json").write_text(json.dumps(stamp, indent=1, sort_keys=True) + "\n")
@@ -222,12 +350,26 @@ def stamp_line(stamp):
     m = stamp["machine"]
     commits = stamp.get("run_commits") or {}
     one = (f"every one of its {stamp['runs']} run files made at this commit" if set(commits) == {stamp["commit"]}
-           else f"run files from commits {', '.join(f'{c[:10]} ({n})' for c, n in sorted(commits.items()))}")
+           else f"run files from commits {', '.join(f'{c[:10]} ({n})' for c, n in sorted(commits.items()))}"
+           + _code_clause(stamp.get("run_code_changes")))
     dirty = " with uncommitted changes" if stamp.get("dirty") else ""
     return (f"> Record of commit `{stamp['commit'][:10]}`{dirty} ({one}), made {stamp['date']} on "
             f"{m['cpu_model']} ({m['cores']} cores, Python {m['python']}, numba {m['numba']}): "
             f"{_hms(stamp['wall_time_s'])} wall time, {stamp['job_seconds']:.0f} s of {stamp['jobs']} jobs. "
             "Generated from the record's data (jcfpm.reporting.record); do not edit by hand.\n")
+
+
+def _code_clause(changes):
+    """What the stamp says of the code between the run commits and the record's (:func:`code_changes`)."""
+    if not changes:
+        return ""
+    unknown = sorted(c[:10] for c, f in changes.items() if f is None)
+    changed = {c: f for c, f in changes.items() if f}
+    if not unknown and not changed:
+        return "; the code a run executes is the same at all of them"
+    parts = [f"{c[:10]}: {', '.join(f)}" for c, f in sorted(changed.items())]
+    parts += [f"{c}: not comparable" for c in unknown]
+    return "; the code a run executes differs from this commit's (" + "; ".join(parts) + ")"
 
 
 def headline(data):
@@ -281,12 +423,46 @@ def headline(data):
                               ucs_mpa=t.ucs / 1e6, ucs_mpa_std=t.ucs_std / 1e6))
         rows.append(("size study: does the UCS level off? (thesis 5.2)", convergence(t)["text"],
                      "tables/size_convergence.csv"))
+    costs = data / "run_costs.csv"
+    if costs.exists():
+        rows += _cost_rows(read_table(costs))
     for f in sorted((data / "tables").glob("*_k.csv")):
         t = read_table(f)
         key = t.columns[0]
         rows.append((f"confinement slope per {key} ({f.stem[:-2]})",
                      ", ".join(f"{r[key]} {r['k']:.2f}" for _, r in t.iterrows() if pd.notna(r["k"])),
                      f"tables/{f.name}"))
+    return rows
+
+
+def _threads(n):
+    return f"{n} thread" + ("" if n == 1 else "s")
+
+
+def _gib(mib):
+    return "unknown" if mib != mib else f"{mib / 1024:.1f} GiB"
+
+
+def _cost_rows(c):
+    """Headline rows of :func:`run_costs`' table: every run together, the costliest, and each radius of the
+    size study (its longest run)."""
+    rows = [("solver time of every run", f"{len(c)} runs, {_hms(3600.0 * c.core_hours.sum())} of core time "
+             f"({_hms(c.wall_time_s.sum())} of wall time)", "run_costs.csv")]
+    top = c.iloc[0]
+    rows.append(("costliest run", f"{top.run}: {top.n_particles:,} spheres, {top.steps:,} steps, "
+                 f"{_hms(top.wall_time_s)} on {_threads(top.threads)}, peak memory {_gib(top.max_rss_mib)}",
+                 "run_costs.csv"))
+    size = c[c.study == "size"].copy()
+    if len(size):
+        from .tables import variant_values
+
+        size["radius"] = [variant_values(r.split("/", 1)[1].rsplit("/", 1)[0]).get("radius") for r in size.run]
+        parts = []
+        for r, g in sorted(size.groupby("radius"), key=lambda kv: kv[0]):
+            x = g.sort_values("wall_time_s").iloc[-1]
+            parts.append(f"{1e3 * r:g} mm {_hms(x.wall_time_s)} ({_threads(x.threads)}, {_gib(x.max_rss_mib)})")
+        rows.append(("size study: longest run per radius (wall time, peak memory)", "; ".join(parts),
+                     "run_costs.csv"))
     return rows
 
 

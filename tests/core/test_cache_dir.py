@@ -21,7 +21,7 @@ def test_read_only_package_falls_back_to_the_user_cache(tmp_path, monkeypatch):
     pkg = jit.Path(jit.__file__).resolve().parents[1]
     monkeypatch.setattr(jit.os, "access", lambda path, mode: False)  # as for a shared, read-only install
     got = jit.cache_dir({"XDG_CACHE_HOME": str(tmp_path)})
-    assert got == str(tmp_path / "jcfpm" / f"numba-{jit.cache_key()}")
+    assert got == str(tmp_path / "jcfpm" / f"numba-{jit.cache_key()}") and not got.startswith(str(pkg))
 
 
 def test_a_fresh_process_compiles_into_numba_cache_dir(tmp_path):

@@ -2,13 +2,18 @@
 README block, and the shipped record regenerated from its own data."""
 import json
 import os
+import subprocess
 from pathlib import Path
+
+import h5py
+import numpy as np
 
 import pandas as pd
 import pytest
 
-from jcfpm.reporting.record import (BEGIN, END, collect_record, headline, job_times, page_name, publish,
-                                    readme_block, render, replace_block)
+from jcfpm.reporting.record import (BEGIN, END, code_changes, collect_record, headline, job_times, page_name,
+                                    publish, readme_block, render, replace_block, run_code, run_costs, stamp_line,
+                                    RUN_COST_UNITS)
 from jcfpm.reporting.study_report import CSV_UNITS
 from jcfpm.reporting.tables import write_table
 
@@ -121,3 +126,85 @@ def test_page_names_follow_the_results_layout():
     assert page_name("confinement/report.md") == "confinement_report.md"
     assert page_name("tables/calibration.md") == "calibration_table.md"
     assert page_name("stability/failure_cases.md") == "failure_cases_report.md"
+
+
+def _run_file(path, **attrs):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with h5py.File(path, "w") as h:
+        h.attrs.update(attrs)
+
+
+def test_run_costs_take_the_run_files_and_the_jobs_peak_memory(tmp_path):
+    runs, bench = tmp_path / "results" / "runs", tmp_path / "benchmarks"
+    _run_file(runs / "size" / "radius~0.00025" / "seed~1.h5", n_particles=1_630_000, threads=2, steps=80_000,
+              wall_time_s=7200.0)
+    _run_file(runs / "size" / "radius~0.001" / "seed~1.h5", n_particles=25_000, threads=1, steps=20_000,
+              wall_time_s=600.0)
+    tsv = bench / "simulate" / "size" / "radius~0.00025" / "seed~1.tsv"
+    tsv.parent.mkdir(parents=True)
+    tsv.write_text("s\th:m:s\tmax_rss\tmax_vms\n3600.0\t1:00:00\t9216.5\t12000.0\n")  # the last sitting
+    t = run_costs(runs, bench)
+    assert list(t.run) == ["size/radius~0.00025/seed~1", "size/radius~0.001/seed~1"]  # costliest first
+    assert t.core_hours.tolist() == pytest.approx([4.0, 600.0 / 3600.0])
+    assert t.max_rss_mib[0] == 9216.5 and np.isnan(t.max_rss_mib[1])  # no benchmark file: unknown, not 0
+    write_table(t, tmp_path / "data" / "run_costs.csv", "costs", **RUN_COST_UNITS)  # as collect_record does
+    rows = {q: v for q, v, _ in headline(tmp_path / "data")}
+    assert rows["costliest run"] == ("size/radius~0.00025/seed~1: 1,630,000 spheres, 80,000 steps, 2 h 00 min on "
+                                     "2 threads, peak memory 9.0 GiB")
+    assert rows["size study: longest run per radius (wall time, peak memory)"] == (
+        "0.25 mm 2 h 00 min (2 threads, 9.0 GiB); 1 mm 10 min 00 s (1 thread, unknown)")
+    assert rows["solver time of every run"] == "2 runs, 4 h 10 min of core time (2 h 10 min of wall time)"
+
+
+def test_run_code_follows_imports_inside_functions_and_registries(tmp_path):
+    files = {
+        "workflow/scripts/pack.py": "from jcfpm.api import pack\n",
+        "workflow/scripts/simulate.py": "import os\nfrom jcfpm.api import simulate\n",
+        "jcfpm/__init__.py": "",
+        "jcfpm/api.py": "def pack():\n    from .specimen import random\n\ndef simulate():\n    from . import scenes\n",
+        "jcfpm/specimen/__init__.py": "",
+        "jcfpm/specimen/random.py": "import numpy\n",
+        "jcfpm/scenes/__init__.py": "from importlib import import_module\nS = {'u': import_module('.uniaxial', __name__)}\n",
+        "jcfpm/scenes/uniaxial.py": "from ..core.step import step\n",
+        "jcfpm/core/__init__.py": "",
+        "jcfpm/core/step.py": "",
+        "jcfpm/reporting/__init__.py": "",
+        "jcfpm/reporting/record.py": "from ..api import simulate\n",  # imports the run code; no run imports it
+    }
+    for name, text in files.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(text)
+    assert run_code(tmp_path) == sorted(set(files) - {"jcfpm/reporting/__init__.py", "jcfpm/reporting/record.py"})
+    real = run_code(ROOT)  # the repository's own: the laws come through their registry, the reports do not run
+    assert {"jcfpm/laws/jcfpm.py", "jcfpm/core/integrate.py", "jcfpm/specimen/clumps.py",
+            "workflow/scripts/simulate.py"} <= set(real)
+    assert "jcfpm/reporting/record.py" not in real and "jcfpm/studies/slopes.py" not in real
+
+
+def _git(root, *args):
+    return subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=root, check=True,
+                          capture_output=True, text=True).stdout.strip()
+
+
+def test_code_changes_name_the_run_code_that_differs_from_the_record_commit(tmp_path):
+    _git(tmp_path, "init", "-q")
+    (tmp_path / "law.py").write_text("k = 1\n")
+    (tmp_path / "report.py").write_text("a = 1\n")
+    _git(tmp_path, "add", ".")
+    _git(tmp_path, "commit", "-qm", "a")
+    a = _git(tmp_path, "rev-parse", "HEAD")
+    (tmp_path / "law.py").write_text("k = 2\n")
+    _git(tmp_path, "commit", "-qam", "b")
+    b = _git(tmp_path, "rev-parse", "HEAD")
+    (tmp_path / "report.py").write_text("a = 2\n")
+    _git(tmp_path, "commit", "-qam", "c")
+    c = _git(tmp_path, "rev-parse", "HEAD")
+    got = code_changes(tmp_path, c, {a: 3, b: 2, c: 1, "unknown": 1}, ["law.py"])
+    assert got == {a: ["law.py"], b: [], "unknown": None}
+    stamp = dict(commit=c, dirty=False, runs=7, run_commits={a: 3, b: 2, c: 1, "unknown": 1}, run_code_changes=got,
+                 date="2026-01-01", wall_time_s=60.0, job_seconds=60.0, jobs=7,
+                 machine=dict(cpu_model="cpu", cores=2, python="3", numba="0"))
+    line = stamp_line(stamp)
+    assert f"differs from this commit's ({a[:10]}: law.py; unknown: not comparable)" in line
+    same = dict(stamp, run_commits={b: 2, c: 1}, run_code_changes={b: []})
+    assert "the code a run executes is the same at all of them" in stamp_line(same)

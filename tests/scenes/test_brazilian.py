@@ -6,7 +6,7 @@ import numba
 import numpy as np
 import pytest
 
-from jcfpm.io import InputError, read_checkpoint, read_packing, write_checkpoint
+from jcfpm.io import InputError, read_checkpoint, write_checkpoint
 from jcfpm.params import validate_params
 from jcfpm.scenes import SCENES, run_test
 from jcfpm.scenes.brazilian import BrazilianSplitting, disc_centre_average, lay_on_side, specimen_size

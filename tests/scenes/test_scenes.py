@@ -2,7 +2,6 @@
 import numpy as np
 import pytest
 
-from jcfpm.io import read_packing
 from jcfpm.params import validate_params
 from jcfpm.scenes import SCENES, run_test
 
