@@ -423,6 +423,27 @@ def headline(data):
                               ucs_mpa=t.ucs / 1e6, ucs_mpa_std=t.ucs_std / 1e6))
         rows.append(("size study: does the UCS level off? (thesis 5.2)", convergence(t)["text"],
                      "tables/size_convergence.csv"))
+    sens = data / "sensitivity" / "summary.json"
+    if sens.exists():
+        a = json.loads(sens.read_text())
+        lead = "; ".join(f"{out}: {', '.join(par)}" for out, par in a["leaders"].items())
+        rows.append((f"what sets each output (Morris screening, {a['runs']} runs; the two leading parameters)", lead,
+                     "sensitivity/summary.json"))
+    inf = data / "inference" / "summary.json"
+    if inf.exists():
+        a = json.loads(inf.read_text())
+        fit = ", ".join(f"{k} {_si(k, v)}" for k, v in a["map"]["parameters"].items())
+        err = ", ".join(f"{k} {100 * t['error_map']:+.1f} %" for k, t in a["targets"].items())
+        rows.append((f"Bayesian calibration ({a['runs']} runs, ESS {a['ess']:.1f} of {a['samples']} samples)",
+                     f"MAP {fit}; its error against each target: {err}", "inference/summary.json"))
+    for key, name, label in (("clump", "shape", "clump"), ("grading", "grading", "grading"),
+                             ("young", "young", "contact modulus"), ("friction_deg", "friction", "friction angle")):
+        f = data / "tables" / f"study_{name}.csv"
+        if f.exists():
+            t = read_table(f)
+            rows.append((f"{name} study: UCS, E per {label} (seed mean)", "; ".join(
+                f"{_si(key, r[key])} {r['ucs'] / 1e6:.2f} MPa, {r['young_modulus'] / 1e9:.1f} GPa" for _, r in t.iterrows()),
+                f"tables/study_{name}.csv"))
     costs = data / "run_costs.csv"
     if costs.exists():
         rows += _cost_rows(read_table(costs))
@@ -468,10 +489,14 @@ def _cost_rows(c):
 
 def _si(name, v):
     """A calibrated parameter in the unit a reader expects (MPa, GPa; as it is otherwise)."""
+    if isinstance(v, str):
+        return v
     if name == "young":
         return f"{v / 1e9:.3g} GPa"
     if name in ("cohesion", "tensile_strength"):
         return f"{v / 1e6:.3g} MPa"
+    if name == "friction_deg":
+        return f"{v:.3g}°"
     return f"{v:.4g}"
 
 
@@ -509,14 +534,16 @@ def render(record):
     return out
 
 
-def readme_block(record):
-    """README's results block (between :data:`BEGIN` and :data:`END`) of a record folder."""
+def readme_block(record, link="docs/record"):
+    """README's results block (between :data:`BEGIN` and :data:`END`) of a record folder: its stamp in short
+    and the headline numbers as a table, each linked to the data it comes from (``link``: where README
+    finds the published record)."""
     stamp = json.loads(Path(record, "stamp.json").read_text())
     rows = headline(Path(record) / "data")
-    lines = [BEGIN, f"Results of record (commit `{stamp['commit'][:10]}`, {stamp['machine']['cpu_model']}, "
-             f"{stamp['machine']['cores']} cores, {_hms(stamp['wall_time_s'])}; "
-             "[docs/record/](docs/record/README.md)):", ""]
-    lines += [f"- {q}: {v}" for q, v, _ in rows]
+    lines = [BEGIN, f"From the results of record ([{link}/]({link}/README.md)): commit `{stamp['commit'][:10]}`, "
+             f"{stamp['machine']['cpu_model']}, {stamp['machine']['cores']} cores, {_hms(stamp['wall_time_s'])} "
+             "of wall time.", "", "| quantity | value | from |", "|---|---|---|"]
+    lines += [f"| {q} | {v} | [{Path(s).name}]({link}/data/{s}) |" for q, v, s in rows]
     return "\n".join(lines + [END])
 
 

@@ -39,6 +39,12 @@ def _results(tmp_path):
     (res / "confinement" / "summary.json").write_text(json.dumps(dict(fit=dict(k=5.92, k_se=0.17, sigma3_max_mpa=8.0))))
     (res / "premise").mkdir()
     (res / "premise" / "summary.json").write_text(json.dumps(dict(gamma=[1.2, 1.45], ratio=[5.15, 6.59])))
+    (res / "sensitivity").mkdir()
+    (res / "sensitivity" / "summary.json").write_text(json.dumps(dict(runs=28, leaders=dict(ucs=["tensile_strength",
+                                                                                             "poisson"]))))
+    young = pd.DataFrame(dict(variant=["young~1e+10", "young~1.7e+10"], young=[1e10, 1.7e10], ucs=[7.37e6, 7.40e6],
+                              young_modulus=[2.8e9, 4.8e9]))
+    write_table(young, res / "tables" / "study_young.csv", units={"young": "Pa", "ucs": "Pa", "young_modulus": "Pa"})
     (res / "runs").mkdir()  # no run files: the stamp counts none
     bench = tmp_path / "benchmarks" / "simulate"
     bench.mkdir(parents=True)
@@ -48,7 +54,8 @@ def _results(tmp_path):
     # the CSV's sidecar is no declared output (its rule writes it beside the CSV): the record takes it along
     outputs = ["results/report.md", "results/tables/summary.md", "results/tables/table_5_1.csv",
                "results/confinement/report.md",
-               "results/confinement/summary.json", "results/premise/summary.json",
+               "results/confinement/summary.json", "results/premise/summary.json", "results/sensitivity/summary.json",
+               "results/tables/study_young.csv",
                "results/figures/fig_5_2.png", "results/figures/confinement_envelope.png"]
     return res, outputs
 
@@ -82,6 +89,9 @@ def test_a_record_holds_the_data_the_stamped_pages_and_the_headline_numbers(tmp_
     assert rows["UCS, calibration case (Table 5.1)"] == "12.95 ± 0.67 MPa (experiment 13.72 MPa)"
     assert rows["UCS/UTS over γ 1.2, 1.45"] == "5.15, 6.59"
     assert "5.92 ± 0.17" in rows["confinement slope k (Mohr-Coulomb fit, σ3 ≤ 8 MPa; Richart 4.1)"]
+    assert rows["what sets each output (Morris screening, 28 runs; the two leading parameters)"] == (
+        "ucs: tensile_strength, poisson")
+    assert rows["young study: UCS, E per contact modulus (seed mean)"] == "10 GPa 7.37 MPa, 2.8 GPa; 17 GPa 7.40 MPa, 4.8 GPa"
     # every page is made again from data/ and stamp.json alone
     assert render(rec) == {p: (rec / p).read_text() for p in render(rec)}
 
@@ -96,7 +106,8 @@ def test_publish_copies_the_record_and_writes_the_readme_block(tmp_path, monkeyp
     assert "README.md" in pages and (tmp_path / "docs" / "record" / "data" / "premise" / "summary.json").exists()
     text = readme.read_text()
     assert "old numbers" not in text and text.endswith("\n\n## More\n")
-    assert "- UCS, calibration case (Table 5.1): 12.95 ± 0.67 MPa" in text
+    assert ("| UCS, calibration case (Table 5.1) | 12.95 ± 0.67 MPa (experiment 13.72 MPa) | "
+            "[table_5_1.csv](docs/record/data/tables/table_5_1.csv) |") in text
     with pytest.raises(ValueError, match="no <!-- record:begin -->"):
         replace_block("# no block\n", "x")
 
