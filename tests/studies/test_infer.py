@@ -317,26 +317,26 @@ def quick_infer(tmp_path_factory):
     from conftest import copy_workflow, run_snakemake
 
     wd = copy_workflow(tmp_path_factory.mktemp("infer"))
-    # 8 samples per iteration instead of the profile's 12 (the suite's time): the copy's quick.yaml, which
+    # 6 samples per iteration instead of the profile's 12 (the suite's time): the copy's quick.yaml, which
     # both the workflow and `jcfpm infer` below read
     quick = wd / "config" / "quick.yaml"
     text = quick.read_text()
     assert "  samples_per_iteration: 12 " in text
-    quick.write_text(text.replace("  samples_per_iteration: 12 ", "  samples_per_iteration: 8 ", 1))
+    quick.write_text(text.replace("  samples_per_iteration: 12 ", "  samples_per_iteration: 6 ", 1))
     r = run_snakemake(wd, "infer")
     assert r.returncode == 0, r.stderr[-4000:]
     return wd
 
 
 def test_quick_infer_target_writes_the_posterior(quick_infer):
-    """`snakemake -j2 infer` on the quick profile (8 samples per iteration): 2 iterations x 8 samples x 2 seeds,
-    32 runs."""
+    """`snakemake -j2 infer` on the quick profile (6 samples per iteration): 2 iterations x 6 samples x 2 seeds,
+    24 runs."""
     from jcfpm.reporting.tables import read_table
 
     res = quick_infer / "results" / "inference"
     s = json.loads((res / "summary.json").read_text())
-    assert s["samples"] == 16 and s["runs"] == 32 and s["samples_with_outputs"] >= 8
-    assert 1.0 <= s["ess"] <= 16.0
+    assert s["samples"] == 12 and s["runs"] == 24 and s["samples_with_outputs"] >= 6
+    assert 1.0 <= s["ess"] <= 12.0
     for name, p in s["parameters"].items():
         lo, hi = p["range"]
         assert lo <= p["interval_90"][0] <= p["map"] <= hi or lo <= p["map"] <= p["interval_90"][1] <= hi, name
@@ -345,9 +345,9 @@ def test_quick_infer_target_writes_the_posterior(quick_infer):
         t = s["targets"][name]
         assert t["seed_scatter"] > 0 and t["sigma"] >= t["uncertainty"] == 0.03
         assert math.isfinite(t["error_map"]) and t["interval_90"][0] <= t["interval_90"][1]
-    assert s["iterations"][0]["proposal"].startswith("prior") and s["iterations"][1]["draws"] >= 8
+    assert s["iterations"][0]["proposal"].startswith("prior") and s["iterations"][1]["draws"] >= 6
     post = read_table(res / "posterior.csv")
-    assert len(post) == 16 and post.weight.sum() == pytest.approx(1.0, abs=1e-9)
+    assert len(post) == 12 and post.weight.sum() == pytest.approx(1.0, abs=1e-9)
     assert post.attrs["units"]["cohesion"] == "Pa" and post.attrs["units"]["ucs_std"] == "Pa"
     assert {"iteration", "sample", "weight", "ucs", "ucs_std", "young_modulus_std"} <= set(post.columns)
     for f in ("corner", "outputs"):
@@ -366,7 +366,7 @@ def test_quick_infer_target_writes_the_posterior(quick_infer):
 
 def test_jcfpm_infer_resumes_the_workflows_first_iteration_and_proposes_the_same_second(quick_infer, tmp_path):
     """`jcfpm infer` in one process, given the workflow's iteration 0 (samples and runs): it keeps them, proposes
-    iteration 1 as the workflow did (deterministic for the sampler seed and the outputs), runs its 16 runs and
+    iteration 1 as the workflow did (deterministic for the sampler seed and the outputs), runs its 12 runs and
     reports the same posterior."""
     import shutil
     import subprocess
@@ -378,7 +378,7 @@ def test_jcfpm_infer_resumes_the_workflows_first_iteration_and_proposes_the_same
     r = subprocess.run([sys.executable, "-m", "jcfpm", "infer", "config/quick.yaml", "--out", str(out)],
                        cwd=quick_infer, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, (r.stdout + r.stderr)[-3000:]
-    assert "32 runs (16 computed now)" in r.stdout
+    assert "24 runs (12 computed now)" in r.stdout
     assert (out / "iter~1" / "samples.csv").read_text() == (res / "iter~1" / "samples.csv").read_text()
     mine, theirs = (json.loads((d / "summary.json").read_text()) for d in (out, res))
     assert mine["ess"] == pytest.approx(theirs["ess"], rel=1e-9) and mine["map"] == theirs["map"]
