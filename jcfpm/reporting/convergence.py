@@ -42,6 +42,19 @@ def size_table(df, study="size"):
     return pd.DataFrame(rows).sort_values("radius_mm").reset_index(drop=True) if rows else pd.DataFrame()
 
 
+def read_size_table(csv_path):
+    """:func:`size_table`'s rows back from the CSV it was written to (``size_convergence.csv``: SI columns,
+    ``radius`` [m], ``ucs`` [Pa], ``young_modulus`` [Pa]), in its own units (mm, MPa, GPa)."""
+    from .tables import read_table
+
+    t = read_table(csv_path)
+    out = pd.DataFrame(dict(radius_mm=1e3 * t.radius, seeds=t.seeds, resolution=t.resolution,
+                            n_particles=t.n_particles, ucs_mpa=t.ucs / 1e6, ucs_mpa_std=t.ucs_std / 1e6,
+                            strain_at_peak=t.strain_at_peak, strain_at_peak_std=t.strain_at_peak_std,
+                            young_gpa=t.young_modulus / 1e9, young_gpa_std=t.young_modulus_std / 1e9))
+    return out.sort_values("radius_mm").reset_index(drop=True)
+
+
 def pooled_std(t, col="ucs_mpa"):
     """The pooled within-radius sample std of ``col`` over the radii with two or more seeds (NaN: none)."""
     m = t[t.seeds > 1]

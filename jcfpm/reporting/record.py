@@ -416,12 +416,9 @@ def headline(data):
                      "splitting/summary.json"))
     conv = data / "tables" / "size_convergence.csv"
     if conv.exists():
-        from .convergence import convergence
+        from .convergence import convergence, read_size_table
 
-        t = read_table(conv)
-        t = pd.DataFrame(dict(radius_mm=1e3 * t.radius, seeds=t.seeds, resolution=t.resolution,
-                              ucs_mpa=t.ucs / 1e6, ucs_mpa_std=t.ucs_std / 1e6))
-        rows.append(("size study: does the UCS level off? (thesis 5.2)", convergence(t)["text"],
+        rows.append(("size study: does the UCS level off? (thesis 5.2)", convergence(read_size_table(conv))["text"],
                      "tables/size_convergence.csv"))
     sens = data / "sensitivity" / "summary.json"
     if sens.exists():

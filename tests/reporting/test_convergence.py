@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from jcfpm.reporting.convergence import convergence, pooled_std, size_table
+from jcfpm.reporting.convergence import convergence, pooled_std, read_size_table, size_table
 
 AREA = math.pi * 0.05 ** 2 / 4  # the 50 mm cylinder's stress area [m^2]
 
@@ -59,3 +59,15 @@ def test_the_size_study_adds_its_convergence_table_to_the_workflow_outputs():
 
     assert "results/tables/size_convergence.csv" in table_files(s for s in ("calibration", "size"))  # a generator
     assert "results/tables/size_convergence.csv" not in table_files(["calibration", "gamma"])
+
+
+def test_the_written_table_reads_back_in_its_own_units(tmp_path):
+    """size_convergence.csv is SI (radius [m], UCS [Pa]); read_size_table gives size_table's rows again."""
+    from jcfpm.reporting.study_report import CSV_UNITS
+    from jcfpm.reporting.tables import write_table
+
+    t = size_table(_runs(lambda h: 16e6 - 60e6 * h))
+    write_table(t, tmp_path / "size_convergence.csv", **CSV_UNITS["size_convergence"])
+    back = read_size_table(tmp_path / "size_convergence.csv")
+    pd.testing.assert_frame_equal(back, t[back.columns], check_dtype=False, rtol=1e-11)
+    assert convergence(back)["text"] == convergence(t)["text"]
