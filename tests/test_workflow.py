@@ -46,7 +46,7 @@ def test_every_table_and_figure_exists_and_holds_numbers(quick):
     assert sorted(young.young) == [10e9, 17e9] and "young_modulus_std" in young.columns and (young.young_modulus > 1e8).all()
     figs = {f.stem for f in (res / "figures").glob("fig_*.png")}
     assert {"fig_4_1", "fig_5_2", "fig_5_4", "fig_5_5", "fig_5_6", "fig_5_7", "fig_5_9", "fig_5_10", "fig_5_19",
-            "fig_5_20", "fig_5_24", "fig_young", "fig_poisson", "fig_friction"} <= figs
+            "fig_5_20", "fig_5_24", "fig_young", "fig_poisson", "fig_friction", "fig_size_convergence"} <= figs
     for f in (res / "figures").glob("fig_*.png"):
         assert f.stat().st_size > 5000 and f.with_suffix(".pdf").exists()
     assert list((res / "figures" / "slices").rglob("*.png"))

@@ -102,3 +102,59 @@ def convergence(t):
                  f"{out['ucs_inf_mpa']:.2f} MPa (p = {out['p']:.2f})")
     out["text"] = text + "."
     return out
+
+
+def plot_convergence(t, png):
+    """The size study against resolution: UCS, strain at peak and E against D/d (:func:`size_table`'s rows),
+    each radius at its seed mean with its seed std as error bar (none for a radius of one seed) and its
+    radius and seeds beside it; on the UCS panel the fit of :func:`convergence` and its limit UCS_inf, and
+    the seed-scatter band of the finest radius' change.  PNG and PDF."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .figures import save_figure
+
+    c = convergence(t)
+    x = t.resolution.to_numpy()
+    if not np.all(np.isfinite(x)):
+        x = 1.0 / (2.0 * t.radius_mm.to_numpy())  # no stress area: 1/d [1/mm], the same order
+        xlabel = "1 / particle diameter [1/mm], log scale"
+    else:
+        xlabel = "D/d (specimen / particle diameter) [-], log scale"
+    fig, axes = plt.subplots(1, 3, figsize=(13.0, 4.2))
+    panels = (("ucs_mpa", "UCS [MPa]"), ("strain_at_peak", "strain at peak [-]"), ("young_gpa", "E (secant) [GPa]"))
+    for ax, (col, label) in zip(axes, panels):
+        err = t[f"{col}_std"].to_numpy(dtype=float)
+        ax.errorbar(x, t[col], yerr=np.where(np.isfinite(err), err, 0.0), marker="o", capsize=3, color="C0",
+                    label="jcfpm, seed mean ± std")
+        if col == "ucs_mpa":
+            for xi, (_, r) in zip(x, t.iterrows()):
+                ax.annotate(f"{r.radius_mm:g} mm\n{int(r.seeds)} seed" + ("s" if r.seeds != 1 else ""),
+                            (xi, r[col]), textcoords="offset points", xytext=(0, 10), ha="center", fontsize=7,
+                            color="0.3")
+        ax.set_xscale("log")
+        ax.set_xticks(x, [f"{v:.3g}" for v in x])
+        ax.minorticks_off()
+        ax.margins(x=0.1, y=0.15)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    ax = axes[0]
+    if c.get("ucs_inf_mpa") is not None:
+        xs = np.geomspace(0.8 * x.min(), 1.5 * x.max(), 200)
+        ax.plot(xs, c["ucs_inf_mpa"] + c["a"] * (1.0 / xs) ** c["p"], "C1-",
+                label=f"fit UCS_inf + a (d/D)^p, p = {c['p']:.2f}")
+        ax.axhline(c["ucs_inf_mpa"], color="C1", ls="--", lw=1, label=f"UCS_inf = {c['ucs_inf_mpa']:.2f} MPa")
+    if c.get("scatter_mpa") is not None and c["scatter_mpa"] == c["scatter_mpa"] and len(t) >= 2:
+        nxt = t.iloc[1].ucs_mpa
+        ax.axhspan(nxt - 2 * c["scatter_mpa"], nxt + 2 * c["scatter_mpa"], color="0.6", alpha=0.2,
+                   label="next radius ± 2 × scatter of the change")
+    ax.legend(fontsize=7)
+    verdict = {True: "levels off", False: "is still changing",
+               None: "cannot be judged (no radius with two seeds)"}[c.get("levels_off")]
+    fig.suptitle(f"Size study against resolution: the UCS {verdict} at the finest radius "
+                 "(thesis 5.2: finer particles stop changing the response)", fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, png)

@@ -13,7 +13,7 @@ import pandas as pd
 from ..io import FINISHED as OK
 from ..io import atomic_path
 from . import thesis
-from .convergence import convergence, size_table
+from .convergence import convergence, plot_convergence, size_table
 from .figures import plot_study_curves, plot_trend, sequential_colours
 from .results import load_curve, study_table
 from .tables import markdown, variant_values, write_table
@@ -309,6 +309,10 @@ def make_figures(df, packs, summary, outdir):
                        "Fig. 5.7: effect of particle size on the peak strain",
                        ("thesis (section 5.2)", ref_x, [thesis.SIZE_STUDY[r][1] for r in ref_x]))
             made += ["fig_5_6", "fig_5_7"]
+        conv = size_table(df)
+        if len(conv):
+            plot_convergence(conv, outdir / "fig_size_convergence.png")
+            made.append("fig_size_convergence")
     ran = packs[(packs.method == "random") & (packs.fuzz == 0) & (packs.seed == 1)].sort_values("radius_mm")
     if len(ran):
         ref = sorted(thesis.TABLE_4_2)
@@ -455,7 +459,7 @@ def figure_files(studies, packings):
     studies = set(studies)
     names = [STUDY_FIGURES[s][0] for s in STUDY_FIGURES if s in studies]
     if "size" in studies:
-        names += ["fig_5_5", "fig_5_6", "fig_5_7"]
+        names += ["fig_5_5", "fig_5_6", "fig_5_7", "fig_size_convergence"]
     methods = {p[0] for p in packings if p[2] == 0.0 and p[3] == 1}
     if "random" in methods:
         names.append("fig_4_1")

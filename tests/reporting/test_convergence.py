@@ -71,3 +71,10 @@ def test_the_written_table_reads_back_in_its_own_units(tmp_path):
     back = read_size_table(tmp_path / "size_convergence.csv")
     pd.testing.assert_frame_equal(back, t[back.columns], check_dtype=False, rtol=1e-11)
     assert convergence(back)["text"] == convergence(t)["text"]
+
+
+def test_the_convergence_figure_is_written_with_its_pdf(tmp_path):
+    from jcfpm.reporting.convergence import plot_convergence
+
+    png = plot_convergence(size_table(_runs(lambda h: 16e6 - 60e6 * h)), tmp_path / "fig_size_convergence.png")
+    assert png.stat().st_size > 5000 and png.with_suffix(".pdf").exists()
