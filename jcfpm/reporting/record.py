@@ -214,10 +214,12 @@ RUN_COST_UNITS = dict(units={"threads": "1", "steps": "1", "wall_time_s": "s",
 
 
 def job_times(benchmark_dir):
-    """``(wall_s, job_s, jobs)`` of the jobs whose Snakemake ``benchmark:`` files are under ``benchmark_dir``:
-    the span from the first job's start (its file's time less its seconds) to the last file, the sum of
-    the jobs' seconds and their number (``(nan, 0, 0)`` without any)."""
-    starts, ends, total, n = [], [], 0.0, 0
+    """``(span_s, busy_s, job_s, jobs)`` of the jobs whose Snakemake ``benchmark:`` files are under
+    ``benchmark_dir``: the span from the first job's start (its file's time less its seconds) to the last
+    file, the time in which at least one job ran (the union of the jobs' intervals: a record made in
+    several sittings leaves its pauses out), the sum of the jobs' seconds and their number (``(nan, nan, 0,
+    0)`` without any).  A job resumed from its checkpoint counts its last sitting only."""
+    spans, total = [], 0.0
     for f in Path(benchmark_dir).rglob("*.tsv"):
         lines = f.read_text().splitlines()
         if len(lines) < 2:
@@ -227,13 +229,20 @@ def job_times(benchmark_dir):
         except ValueError:
             continue
         end = f.stat().st_mtime
-        starts.append(end - s)
-        ends.append(end)
+        spans.append((end - s, end))
         total += s
-        n += 1
-    if not n:
-        return float("nan"), 0.0, 0
-    return max(ends) - min(starts), total, n
+    if not spans:
+        return float("nan"), float("nan"), 0.0, 0
+    spans.sort()
+    busy, (lo, hi) = 0.0, spans[0]
+    for a, b in spans[1:]:
+        if a > hi:
+            busy += hi - lo
+            lo, hi = a, b
+        else:
+            hi = max(hi, b)
+    busy += hi - lo
+    return max(b for _, b in spans) - spans[0][0], busy, total, len(spans)
 
 
 def run_commits(run_files):
@@ -312,7 +321,7 @@ def collect_record(results, outputs, out, config, benchmark_dir="benchmarks", ro
                 side = sidecar_path(src)  # a CSV's units travel in its sidecar, which no rule declares
                 if src.suffix == ".csv" and side.exists():
                     shutil.copy2(side, sidecar_path(dest))
-        wall, job_s, jobs = job_times(benchmark_dir)
+        wall, busy, job_s, jobs = job_times(benchmark_dir)
         commit, dirty = git_state(root)
         runs = sorted(str(p) for p in (results / "runs").rglob("*.h5")) if (results / "runs").exists() else []
         commits = run_commits(runs)
@@ -323,7 +332,7 @@ def collect_record(results, outputs, out, config, benchmark_dir="benchmarks", ro
         config_hash = hashlib.sha256(json.dumps(config, sort_keys=True, default=repr).encode()).hexdigest()
         stamp = dict(commit=commit, dirty=dirty, run_commits=commits, run_code_changes=changes, runs=len(runs),
                      machine=machine(),
-                     wall_time_s=wall, job_seconds=job_s, jobs=jobs,
+                     wall_time_s=wall, busy_time_s=busy, job_seconds=job_s, jobs=jobs,
                      date=datetime.now(timezone.utc).strftime("%Y-%m-%d"), config_sha256=config_hash, pages=pages)
         (tmp / "stamp.json").write_text(json.dumps(stamp, indent=1, sort_keys=True) + "\n")
         for name, text in render(tmp).items():
@@ -355,7 +364,10 @@ def stamp_line(stamp):
     dirty = " with uncommitted changes" if stamp.get("dirty") else ""
     return (f"> Record of commit `{stamp['commit'][:10]}`{dirty} ({one}), made {stamp['date']} on "
             f"{m['cpu_model']} ({m['cores']} cores, Python {m['python']}, numba {m['numba']}): "
-            f"{_hms(stamp['wall_time_s'])} wall time, {stamp['job_seconds']:.0f} s of {stamp['jobs']} jobs. "
+            f"{stamp['jobs']} jobs, {_hms(stamp['wall_time_s'])} from the first one's start to the last one's end"
+            + (f" ({_hms(stamp['busy_time_s'])} of it with jobs running)"
+               if stamp.get("busy_time_s", stamp["wall_time_s"]) < stamp["wall_time_s"] - 1 else "")
+            + f", {stamp['job_seconds']:.0f} s of job time. "
             "Generated from the record's data (jcfpm.reporting.record); do not edit by hand.\n")
 
 
@@ -538,8 +550,8 @@ def readme_block(record, link="docs/record"):
     stamp = json.loads(Path(record, "stamp.json").read_text())
     rows = headline(Path(record) / "data")
     lines = [BEGIN, f"From the results of record ([{link}/]({link}/README.md)): commit `{stamp['commit'][:10]}`, "
-             f"{stamp['machine']['cpu_model']}, {stamp['machine']['cores']} cores, {_hms(stamp['wall_time_s'])} "
-             "of wall time.", "", "| quantity | value | from |", "|---|---|---|"]
+             f"{stamp['machine']['cpu_model']}, {stamp['machine']['cores']} cores, "
+             f"{_hms(stamp.get('busy_time_s', stamp['wall_time_s']))} with jobs running.", "", "| quantity | value | from |", "|---|---|---|"]
     lines += [f"| {q} | {v} | [{Path(s).name}]({link}/data/{s}) |" for q, v, s in rows]
     return "\n".join(lines + [END])
 

@@ -62,8 +62,19 @@ def _results(tmp_path):
 
 def test_job_times_span_the_first_start_to_the_last_end(tmp_path):
     _results(tmp_path)
-    wall, job_s, jobs = job_times(tmp_path / "benchmarks")
-    assert (wall, job_s, jobs) == (pytest.approx(500.0), pytest.approx(150.0), 2)  # 999 900 s to 1 000 400 s
+    wall, busy, job_s, jobs = job_times(tmp_path / "benchmarks")
+    # 999 900 s to 1 000 400 s; jobs ran 999 900-1 000 000 and 1 000 350-1 000 400
+    assert (wall, busy, job_s, jobs) == (pytest.approx(500.0), pytest.approx(150.0), pytest.approx(150.0), 2)
+
+
+def test_the_time_with_jobs_running_counts_overlapping_jobs_once(tmp_path):
+    bench = tmp_path / "simulate"
+    bench.mkdir()
+    for name, s, end in (("a.tsv", 100.0, 1000.0), ("b.tsv", 50.0, 980.0), ("c.tsv", 10.0, 5000.0)):
+        (bench / name).write_text("s\th:m:s\n" + f"{s}\t0:00:00\n")
+        os.utime(bench / name, (end, end))
+    wall, busy, job_s, jobs = job_times(tmp_path)
+    assert wall == pytest.approx(4100.0) and busy == pytest.approx(110.0) and job_s == pytest.approx(160.0)
 
 
 def test_a_record_holds_the_data_the_stamped_pages_and_the_headline_numbers(tmp_path, monkeypatch):
@@ -79,7 +90,9 @@ def test_a_record_holds_the_data_the_stamped_pages_and_the_headline_numbers(tmp_
     assert (rec / "data" / "tables" / "table_5_1.csv-metadata.json").exists()
     for page in ("study_report.md", "confinement_report.md", "README.md"):
         text = (rec / page).read_text()
-        assert "> Record of commit `unknown`" in text and "8 min 20 s wall time, 150 s of 2 jobs" in text, page
+        assert "> Record of commit `unknown`" in text, page
+        assert ("2 jobs, 8 min 20 s from the first one's start to the last one's end (2 min 30 s of it with jobs "
+                "running), 150 s of job time") in text, page
     # the figure links of a page point at the record's figures/, wherever the page lived; others are kept
     assert "![envelope](figures/confinement_envelope.png)" in (rec / "confinement_report.md").read_text()
     assert "(figures/fig_5_2.png)" in (rec / "study_report.md").read_text()
