@@ -577,17 +577,108 @@ def publish(record, docs, readme=None):
     return sorted(p.name for p in docs.glob("*.md"))
 
 
+# ----------------------------------------------------------------------------- your results against the record
+def _keys(t):
+    """The columns that name a row of a table: its text columns, else its first column."""
+    text = [c for c in t.columns if t[c].dtype == object]
+    return text or [t.columns[0]]
+
+
+def compare_tables(ours, record):
+    """Rows ``(column, rows, max_rel_diff, where)`` for every numeric column two tables share (``ours``,
+    ``record``: :func:`read_table` frames), over the rows whose keys (:func:`_keys` of the record's table;
+    rows of the same key matched in their order) match: the largest ``|ours / record - 1|`` and the key
+    where it is (a record value of 0 compares the difference itself); plus ``(None, n, nan, "...")`` rows
+    for keys that only one side has."""
+    import numpy as np
+
+    keys = _keys(record)
+    if not set(keys) <= set(ours.columns):
+        return [(None, 0, float("nan"), f"no key columns {keys} in your table")]
+    if record.duplicated(keys).any() or ours.duplicated(keys).any():  # rows of one key: matched in their order
+        ours, record = (t.assign(row=t.groupby(keys, dropna=False).cumcount()) for t in (ours, record))
+        keys = keys + ["row"]
+    m = ours.merge(record, on=keys, how="outer", suffixes=("", " (record)"), indicator=True)
+    out = []
+    for side, label in (("left_only", "rows only in yours"), ("right_only", "rows only in the record")):
+        n = int((m["_merge"] == side).sum())
+        if n:
+            out.append((None, n, float("nan"), label))
+    m = m[m["_merge"] == "both"]
+    for c in record.columns:
+        if c in keys or c not in ours.columns or record[c].dtype == object or record[c].dtype == bool:
+            continue
+        a, b = m[c].to_numpy(dtype=float), m[f"{c} (record)"].to_numpy(dtype=float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = np.where(b != 0, np.abs(a / b - 1.0), np.abs(a - b))
+        both_nan = np.isnan(a) & np.isnan(b)
+        rel = np.where(both_nan, 0.0, np.where(np.isnan(a) ^ np.isnan(b), np.inf, rel))
+        if not len(rel):
+            continue
+        k = int(np.argmax(rel))
+        at = ", ".join(f"{key}={m[key].iloc[k]}" for key in keys)
+        out.append((c, len(rel), float(rel[k]), at))
+    return out
+
+
+def compare(results, record):
+    """Every table of a record (``record``: a record folder, its ``data/``) that ``results`` (a results
+    folder) has too, compared by :func:`compare_tables`: a DataFrame of table, column, rows, max_rel_diff
+    (1: a relative difference of 100 %; inf: a value on one side only), worst_at (the key of the largest)."""
+    import pandas as pd
+
+    rows = []
+    data = Path(record) / "data"
+    for f in sorted(data.rglob("*.csv")):
+        rel = f.relative_to(data)
+        mine = Path(results) / rel
+        if not mine.exists() or not sidecar_path(f).exists():
+            continue
+        try:
+            got = compare_tables(read_table(mine), read_table(f))
+        except ValueError as e:
+            got = [(None, 0, float("nan"), str(e))]
+        rows += [(rel.as_posix(), *r) for r in got]
+    return pd.DataFrame(rows, columns=["table", "column", "rows", "max_rel_diff", "worst_at"])
+
+
 def main(argv=None):
     import argparse
 
     ap = argparse.ArgumentParser(prog="python -m jcfpm.reporting.record",
-                                 description="publish a record folder (snakemake -j2 record) into the docs")
+                                 description="publish a record folder (snakemake -j2 record) into the docs, "
+                                             "or compare your results with it")
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("publish", help="copy RECORD into DOCS and write README's results block")
     p.add_argument("record", help="the record folder (results/record)")
     p.add_argument("docs", help="where it goes (docs/record; replaced)")
     p.add_argument("--readme", help="README with a record block to write (README.md)")
+    d = sub.add_parser("diff", help="compare the tables of RESULTS with the record's (exit 1 above --tolerance)")
+    d.add_argument("results", help="your results folder (results)")
+    d.add_argument("record", help="the record folder (docs/record or results/record)")
+    d.add_argument("--tolerance", type=float, default=0.0,
+                   help="relative difference [1] above which a column is listed (default 0: every difference)")
     a = ap.parse_args(argv)
+    if a.cmd == "diff":
+        if a.tolerance < 0:
+            ap.error(f"--tolerance = {a.tolerance}: must be >= 0 (a relative difference, 0.05 = 5 %)")
+        for f in (Path(a.results), Path(a.record) / "data"):
+            if not f.is_dir():
+                ap.error(f"{f}: no such folder")
+        import pandas as pd
+
+        t = compare(a.results, a.record)
+        if t.empty:
+            print(f"{a.results} and {a.record}: no table in common")
+            return 0
+        bad = t[(t.max_rel_diff > a.tolerance) | t.column.isna()]
+        print(f"{t.table.nunique()} tables, {t.column.notna().sum()} columns compared; "
+              f"{len(bad)} above a relative difference of {a.tolerance:g}:")
+        for _, r in bad.sort_values("max_rel_diff", ascending=False).iterrows():
+            what = (f"{r.worst_at} ({r.rows})" if pd.isna(r.column)
+                    else f"{r.column}: {100 * r.max_rel_diff:.3g} % at {r.worst_at} ({r.rows} rows)")
+            print(f"  {r.table}: {what}")
+        return 1 if len(bad) else 0
     pages = publish(a.record, a.docs, a.readme)
     print(f"{a.docs}: {len(pages)} pages ({', '.join(pages)})")
     return 0

@@ -13,7 +13,7 @@ import pytest
 
 from jcfpm.reporting.record import (BEGIN, END, code_changes, collect_record, headline, job_times, page_name,
                                     publish, readme_block, render, replace_block, run_code, run_costs, stamp_line,
-                                    RUN_COST_UNITS)
+                                    RUN_COST_UNITS, compare, main)
 from jcfpm.reporting.study_report import CSV_UNITS
 from jcfpm.reporting.tables import write_table
 
@@ -232,3 +232,24 @@ def test_code_changes_name_the_run_code_that_differs_from_the_record_commit(tmp_
     assert f"differs from this commit's ({a[:10]}: law.py; unknown: not comparable)" in line
     same = dict(stamp, run_commits={b: 2, c: 1}, run_code_changes={b: []})
     assert "the code a run executes is the same at all of them" in stamp_line(same)
+
+
+def test_diff_names_each_column_that_moved_and_the_rows_one_side_lacks(tmp_path, capsys):
+    units = {"ucs": "Pa", "young_modulus": "Pa", "seeds": "1"}
+    rec = pd.DataFrame(dict(variant=["gamma~1.2", "gamma~1.45", "gamma~1.6"], ucs=[6.0e6, 13.0e6, 16.0e6],
+                            young_modulus=[9e9, 10e9, 11e9], seeds=[3, 3, 3]))
+    ours = rec.iloc[:2].copy()
+    ours.loc[1, "ucs"] = 14.3e6  # +10 % at gamma 1.45
+    write_table(rec, tmp_path / "record" / "data" / "tables" / "study_gamma.csv", units=units)
+    write_table(ours, tmp_path / "results" / "tables" / "study_gamma.csv", units=units)
+    t = compare(tmp_path / "results", tmp_path / "record").set_index("column", drop=False)
+    assert t.loc["ucs", "max_rel_diff"] == pytest.approx(0.1) and t.loc["ucs", "worst_at"] == "variant=gamma~1.45"
+    assert t.loc["young_modulus", "max_rel_diff"] == 0.0 and t.loc["ucs", "rows"] == 2
+    assert "rows only in the record" in set(t.worst_at)
+    assert main(["diff", str(tmp_path / "results"), str(tmp_path / "record"), "--tolerance", "0.05"]) == 1
+    out = capsys.readouterr().out
+    assert "tables/study_gamma.csv: ucs: 10 % at variant=gamma~1.45 (2 rows)" in out
+    assert "tables/study_gamma.csv: rows only in the record (1)" in out and "young_modulus" not in out
+    with pytest.raises(SystemExit):
+        main(["diff", str(tmp_path / "results"), str(tmp_path / "record"), "--tolerance", "-1"])
+    assert "--tolerance = -1.0: must be >= 0" in capsys.readouterr().err
