@@ -578,6 +578,10 @@ def publish(record, docs, readme=None):
 
 
 # ----------------------------------------------------------------------------- your results against the record
+#: columns a comparison leaves out: what a run cost, which depends on the machine and its load, not the model
+COST_COLUMNS = ("wall_time_s", "setup_time_s", "jit_load_time_s", "particle_steps_per_s")
+
+
 def _keys(t):
     """The columns that name a row of a table: its text columns, else its first column."""
     text = [c for c in t.columns if t[c].dtype == object]
@@ -606,7 +610,8 @@ def compare_tables(ours, record):
             out.append((None, n, float("nan"), label))
     m = m[m["_merge"] == "both"]
     for c in record.columns:
-        if c in keys or c not in ours.columns or record[c].dtype == object or record[c].dtype == bool:
+        if (c in keys or c in COST_COLUMNS or c not in ours.columns or record[c].dtype == object
+                or record[c].dtype == bool):
             continue
         a, b = m[c].to_numpy(dtype=float), m[f"{c} (record)"].to_numpy(dtype=float)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -672,8 +677,9 @@ def main(argv=None):
             print(f"{a.results} and {a.record}: no table in common")
             return 0
         bad = t[(t.max_rel_diff > a.tolerance) | t.column.isna()]
-        print(f"{t.table.nunique()} tables, {t.column.notna().sum()} columns compared; "
-              f"{len(bad)} above a relative difference of {a.tolerance:g}:")
+        print(f"{t.table.nunique()} tables, {t.column.notna().sum()} columns compared (not the run costs "
+              f"{', '.join(COST_COLUMNS)}); " + (f"{len(bad)} above a relative difference of {a.tolerance:g}:"
+                                                if len(bad) else f"none above a relative difference of {a.tolerance:g}"))
         for _, r in bad.sort_values("max_rel_diff", ascending=False).iterrows():
             what = (f"{r.worst_at} ({r.rows})" if pd.isna(r.column)
                     else f"{r.column}: {100 * r.max_rel_diff:.3g} % at {r.worst_at} ({r.rows} rows)")

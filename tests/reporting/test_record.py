@@ -235,17 +235,18 @@ def test_code_changes_name_the_run_code_that_differs_from_the_record_commit(tmp_
 
 
 def test_diff_names_each_column_that_moved_and_the_rows_one_side_lacks(tmp_path, capsys):
-    units = {"ucs": "Pa", "young_modulus": "Pa", "seeds": "1"}
+    units = {"ucs": "Pa", "young_modulus": "Pa", "seeds": "1", "wall_time_s": "s"}
     rec = pd.DataFrame(dict(variant=["gamma~1.2", "gamma~1.45", "gamma~1.6"], ucs=[6.0e6, 13.0e6, 16.0e6],
-                            young_modulus=[9e9, 10e9, 11e9], seeds=[3, 3, 3]))
+                            young_modulus=[9e9, 10e9, 11e9], seeds=[3, 3, 3], wall_time_s=[60.0, 70.0, 80.0]))
     ours = rec.iloc[:2].copy()
     ours.loc[1, "ucs"] = 14.3e6  # +10 % at gamma 1.45
+    ours["wall_time_s"] *= 3.0  # another machine: what a run cost is no difference of the model
     write_table(rec, tmp_path / "record" / "data" / "tables" / "study_gamma.csv", units=units)
     write_table(ours, tmp_path / "results" / "tables" / "study_gamma.csv", units=units)
     t = compare(tmp_path / "results", tmp_path / "record").set_index("column", drop=False)
     assert t.loc["ucs", "max_rel_diff"] == pytest.approx(0.1) and t.loc["ucs", "worst_at"] == "variant=gamma~1.45"
     assert t.loc["young_modulus", "max_rel_diff"] == 0.0 and t.loc["ucs", "rows"] == 2
-    assert "rows only in the record" in set(t.worst_at)
+    assert "rows only in the record" in set(t.worst_at) and "wall_time_s" not in set(t.column)
     assert main(["diff", str(tmp_path / "results"), str(tmp_path / "record"), "--tolerance", "0.05"]) == 1
     out = capsys.readouterr().out
     assert "tables/study_gamma.csv: ucs: 10 % at variant=gamma~1.45 (2 rows)" in out
