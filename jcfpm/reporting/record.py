@@ -564,16 +564,27 @@ def replace_block(text, block):
     return text[:i] + block + text[j + len(END):]
 
 
-def publish(record, docs, readme=None):
-    """Copy the record folder into ``docs`` (replacing it) and write README's block; returns the pages."""
+def publish(record, docs, readme=None, pages=None):
+    """Copy the record folder into ``docs`` (replacing it), write README's block and fill the record's numbers
+    into the prose pages (:mod:`jcfpm.reporting.citations`: README and ``pages``, by default every ``*.md``
+    beside ``docs``, that hold markers); returns the record's pages.  Every page is filled before any is
+    written, so a marker that cannot be filled changes nothing."""
+    from .citations import fill, has_markers
+
     record, docs = Path(record), Path(docs)
     if docs.exists():
         shutil.rmtree(docs)
     shutil.copytree(record, docs)
+    texts = {}
     if readme:
-        text = Path(readme).read_text()
-        with atomic_path(readme) as tmp:
-            Path(tmp).write_text(replace_block(text, readme_block(docs)))
+        texts[Path(readme)] = replace_block(Path(readme).read_text(), readme_block(docs))
+    for f in (sorted(docs.parent.glob("*.md")) if pages is None else [Path(x) for x in pages]):
+        texts.setdefault(f, f.read_text())
+    new = {f: fill(t, f, docs) for f, t in texts.items() if has_markers(t) or f == Path(readme or "")}
+    for f, t in new.items():
+        if t != f.read_text():
+            with atomic_path(f) as tmp:
+                Path(tmp).write_text(t)
     return sorted(p.name for p in docs.glob("*.md"))
 
 

@@ -125,6 +125,30 @@ def test_publish_copies_the_record_and_writes_the_readme_block(tmp_path, monkeyp
         replace_block("# no block\n", "x")
 
 
+def test_publish_fills_the_numbers_the_prose_pages_quote_and_writes_nothing_when_one_fails(tmp_path, monkeypatch):
+    res, outputs = _results(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    collect_record("results", outputs, "results/record", {}, benchmark_dir="benchmarks", root=tmp_path)
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# jcfpm\n\n{BEGIN}\nold\n{END}\n")
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    cite = "<!--rec premise/summary.json ratio.1 .2f-->7.00<!--/rec-->"
+    (docs / "premise.md").write_text(f"UCS/UTS at γ 1.45: {cite}.\n")
+    (docs / "plain.md").write_text("no numbers from the record\n")
+    publish(res / "record", docs / "record", readme)
+    assert (docs / "premise.md").read_text() == (
+        "UCS/UTS at γ 1.45: <!--rec premise/summary.json ratio.1 .2f-->[6.59](record/data/premise/summary.json)"
+        "<!--/rec-->.\n")
+    assert (docs / "plain.md").read_text() == "no numbers from the record\n"
+    (docs / "premise.md").write_text(f"{cite}\n")
+    (docs / "bad.md").write_text("<!--rec premise/summary.json ratio.7-->1<!--/rec-->\n")
+    readme.write_text(f"# jcfpm\n\n{BEGIN}\nold\n{END}\n")
+    with pytest.raises(ValueError, match="bad.md:1: premise/summary.json: no 'ratio.7'"):
+        publish(res / "record", docs / "record", readme)
+    assert (docs / "premise.md").read_text() == f"{cite}\n" and "old" in readme.read_text()  # nothing written
+
+
 def test_a_missing_output_stops_the_record_and_leaves_no_finished_folder(tmp_path, monkeypatch):
     res, outputs = _results(tmp_path)
     monkeypatch.chdir(tmp_path)
@@ -132,6 +156,20 @@ def test_a_missing_output_stops_the_record_and_leaves_no_finished_folder(tmp_pat
         collect_record("results", outputs + ["results/figures/fig_5_4.png"], "results/record", {},
                        benchmark_dir="benchmarks", root=tmp_path)
     assert not (res / "record").exists() and not (res / "record.part").exists()
+
+
+def test_every_number_the_docs_quote_from_the_record_is_the_shipped_records():
+    """README and every page of docs/ that quotes the record (its <!--rec ...--> markers) give the numbers the
+    shipped record's data make; a page may quote it only once one is shipped."""
+    from jcfpm.reporting.citations import has_markers, stale
+
+    rec = ROOT / "docs" / "record"
+    quoting = [f for f in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))] if has_markers(f.read_text())]
+    if not (rec / "stamp.json").exists():
+        assert quoting == [], f"{[f.name for f in quoting]} quote the record, but none is shipped in docs/record"
+        return
+    for f in quoting:
+        assert stale(f, rec) == [], f"{f.name}: numbers that are not the record's (publish fills them)"
 
 
 def test_the_shipped_record_is_its_data_regenerated():

@@ -1,0 +1,157 @@
+"""Numbers in the prose pages that come from the results of record, filled in from its data.
+
+A number a page quotes from the record is written as a marker around its text::
+
+    the calibration case gives <!--rec tables/table_5_1.csv quantity=ucs jcfpm_mean MPa .2f-->[12.95](record/data/tables/table_5_1.csv)<!--/rec--> MPa
+
+``<!--rec SOURCE [KEY=VALUE ...] FIELD [UNIT] [FORMAT]-->``:
+
+``SOURCE``
+    a file of the record's ``data/`` folder: a table (CSV with its CSVW sidecar, read by
+    :func:`jcfpm.reporting.tables.read_table`) or a JSON file (a study's ``summary.json``).
+``KEY=VALUE``
+    (tables) the row: every named column equal to its value (numbers compared as numbers); exactly one
+    row must match.  A table of one row needs none.
+``FIELD``
+    the column of a table; the dotted path of a JSON value (``fit.k``, ``cases.experiment.ucs_mean``,
+    a list's element by its index: ``ratio.2``).
+``UNIT``
+    what the SI value is shown in: one of :data:`UNITS` (default ``1``, as it is).
+``FORMAT``
+    a Python format spec (default ``.4g``): ``.2f``, ``.3g``, ``,.0f``.
+
+:func:`fill` writes every marker's text again, the formatted value as a link to its source (relative to
+the page), and :func:`stale` lists the markers whose text differs from what the data give: the test
+that the shipped pages are the record's (``tests/reporting/test_record.py``) runs it over README and
+every page of docs/, so a number typed by hand, or one left over from an older record, fails it.
+``python -m jcfpm.reporting.record publish`` fills them when it publishes a record.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+from pathlib import Path
+
+from ..errors import InputError
+from .tables import read_table
+
+#: display unit -> factor from SI
+UNITS = {"1": 1.0, "%": 100.0, "MPa": 1e-6, "GPa": 1e-9, "kN": 1e-3, "mm": 1e3}
+MARKER = re.compile(r"<!--rec (?P<spec>[^>]*?)-->(?P<text>.*?)<!--/rec-->")
+OPEN = re.compile(r"<!--rec\b")
+
+
+def _spec(spec, where):
+    """``(source, {key: value}, field, unit, fmt)`` of a marker's spec (module doc)."""
+    toks = spec.split()
+    if len(toks) < 2:
+        raise InputError(f"{where}: <!--rec {spec}-->: needs at least a source and a field")
+    source, rest = toks[0], toks[1:]
+    rows = {}
+    while rest and "=" in rest[0]:
+        k, _, v = rest.pop(0).partition("=")
+        rows[k] = v
+    if not rest:
+        raise InputError(f"{where}: <!--rec {spec}-->: no field after the row keys")
+    field, rest = rest[0], rest[1:]
+    unit, fmt = "1", ".4g"
+    for t in rest:
+        if t in UNITS:
+            unit = t
+        elif t[0] in ".,_0123456789" and _is_format(t):
+            fmt = t
+        else:
+            raise InputError(f"{where}: <!--rec {spec}-->: {t!r} is neither a unit ({', '.join(UNITS)}) "
+                             "nor a format spec (.2f, .3g)")
+    return source, rows, field, unit, fmt
+
+
+def _is_format(t):
+    try:
+        format(1.5, t)
+    except ValueError:
+        return False
+    return True
+
+
+def _equal(cell, want):
+    try:
+        return math.isclose(float(cell), float(want), rel_tol=1e-9, abs_tol=0.0)
+    except (TypeError, ValueError):
+        return str(cell) == want
+
+
+def value(data, source, rows, field, where="citation"):
+    """The SI value a marker names, from the record's data folder ``data``."""
+    path = Path(data) / source
+    if not path.exists():
+        raise InputError(f"{where}: {source}: not in the record's data ({data})")
+    if path.suffix == ".json":
+        if rows:
+            raise InputError(f"{where}: {source}: a JSON source takes no row keys ({rows})")
+        v = json.loads(path.read_text())
+        for part in field.split("."):
+            try:
+                v = v[int(part)] if isinstance(v, list) else v[part]
+            except (KeyError, IndexError, ValueError, TypeError):
+                raise InputError(f"{where}: {source}: no {field!r} (at {part!r})") from None
+        if isinstance(v, (dict, list)):
+            raise InputError(f"{where}: {source}: {field!r} is not one value")
+        return v
+    t = read_table(path)
+    for k in rows:
+        if k not in t.columns:
+            raise InputError(f"{where}: {source}: no column {k!r} to choose the row by")
+    if field not in t.columns:
+        raise InputError(f"{where}: {source}: no column {field!r}; columns: {', '.join(t.columns)}")
+    hit = t[[all(_equal(r[k], v) for k, v in rows.items()) for _, r in t.iterrows()]]
+    if len(hit) != 1:
+        sel = " ".join(f"{k}={v}" for k, v in rows.items()) or "(no row keys)"
+        raise InputError(f"{where}: {source}: {sel} matches {len(hit)} rows, not one")
+    return hit.iloc[0][field]
+
+
+def render_value(v, unit, fmt):
+    """A value in ``unit`` with ``fmt`` (text values as they are)."""
+    if isinstance(v, str):
+        return v
+    return format(float(v) * UNITS[unit], fmt)
+
+
+def _link(page, record, source):
+    """The link from ``page`` to a file of the record's data."""
+    target = Path(record) / "data" / source
+    return Path(os.path.relpath(target, Path(page).parent)).as_posix()
+
+
+def fill(text, page, record):
+    """``text`` (of the file ``page``) with the text of every marker made from the record folder ``record``;
+    InputError naming the page and the marker where one cannot be filled or is left open."""
+    out, pos = [], 0
+    for m in MARKER.finditer(text):
+        line = text.count("\n", 0, m.start()) + 1
+        where = f"{page}:{line}"
+        if OPEN.search(text, pos, m.start()):
+            raise InputError(f"{page}: a <!--rec ...--> before line {line} has no <!--/rec-->")
+        source, rows, field, unit, fmt = _spec(m["spec"], where)
+        shown = render_value(value(Path(record) / "data", source, rows, field, where), unit, fmt)
+        out += [text[pos:m.start()], f"<!--rec {m['spec']}-->[{shown}]({_link(page, record, source)})<!--/rec-->"]
+        pos = m.end()
+    if OPEN.search(text, pos):
+        raise InputError(f"{page}: a <!--rec ...--> after line {text.count(chr(10), 0, pos) + 1} has no <!--/rec-->")
+    return "".join(out) + text[pos:]
+
+
+def stale(page, record):
+    """The markers of ``page`` whose text is not what ``record`` gives: ``[(line, spec, text, expected)]``."""
+    text = Path(page).read_text()
+    new = fill(text, page, record)
+    old_m, new_m = list(MARKER.finditer(text)), list(MARKER.finditer(new))
+    return [(text.count("\n", 0, a.start()) + 1, a["spec"], a["text"], b["text"])
+            for a, b in zip(old_m, new_m) if a["text"] != b["text"]]
+
+
+def has_markers(text):
+    return bool(OPEN.search(text))

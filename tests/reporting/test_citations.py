@@ -1,0 +1,58 @@
+"""Numbers the prose pages quote from the record (jcfpm.reporting.citations): filled from its data, and a
+number typed by hand or left from an older record found."""
+import json
+
+import pandas as pd
+import pytest
+
+from jcfpm.errors import InputError
+from jcfpm.reporting.citations import fill, stale
+from jcfpm.reporting.tables import write_table
+
+
+@pytest.fixture
+def record(tmp_path):
+    rec = tmp_path / "docs" / "record"
+    t = pd.DataFrame(dict(quantity=["ucs", "strain_at_peak"], unit=["Pa", "1"], jcfpm_mean=[12.95e6, 0.002098]))
+    write_table(t, rec / "data" / "tables" / "table_5_1.csv", units={"jcfpm_mean": "{unit}"})
+    size = pd.DataFrame(dict(radius=[0.25e-3, 0.5e-3], ucs=[16.1e6, 15.46e6]))
+    write_table(size, rec / "data" / "tables" / "size_convergence.csv", units={"radius": "m", "ucs": "Pa"})
+    (rec / "data" / "confinement").mkdir(parents=True)
+    (rec / "data" / "confinement" / "summary.json").write_text(json.dumps(dict(fit=dict(k=5.9213), ratio=[5.1, 6.6])))
+    return rec
+
+
+def test_markers_are_filled_from_the_record_as_links_to_their_data(record, tmp_path):
+    page = tmp_path / "docs" / "studies.md"
+    text = ("UCS <!--rec tables/table_5_1.csv quantity=ucs jcfpm_mean MPa .2f-->13.00<!--/rec--> MPa; "
+            "at 0.25 mm <!--rec tables/size_convergence.csv radius=0.00025 ucs MPa .1f-->?<!--/rec--> MPa;\n"
+            "k <!--rec confinement/summary.json fit.k .2f-->old<!--/rec-->, "
+            "ratio <!--rec confinement/summary.json ratio.1-->x<!--/rec-->\n")
+    page.write_text(text)
+    got = fill(text, page, record)
+    assert "-->[12.95](record/data/tables/table_5_1.csv)<!--/rec--> MPa" in got
+    assert "-->[16.1](record/data/tables/size_convergence.csv)<!--/rec-->" in got  # 0.25e-3 compared as a number
+    assert "-->[5.92](record/data/confinement/summary.json)<!--/rec-->" in got
+    assert "-->[6.6](record/data/confinement/summary.json)<!--/rec-->" in got
+    assert [s[0] for s in stale(page, record)] == [1, 1, 2, 2]  # every number was typed, none from the record
+    page.write_text(got)
+    assert stale(page, record) == [] and fill(got, page, record) == got
+    readme = tmp_path / "README.md"  # the link is relative to the page
+    assert "(docs/record/data/confinement/summary.json)" in fill(text, readme, record)
+
+
+@pytest.mark.parametrize("marker, message", [
+    ("<!--rec tables/table_5_1.csv jcfpm_mean-->1<!--/rec-->", "(no row keys) matches 2 rows, not one"),
+    ("<!--rec tables/table_5_1.csv quantity=young jcfpm_mean-->1<!--/rec-->", "quantity=young matches 0 rows"),
+    ("<!--rec tables/table_5_1.csv quantity=ucs mean-->1<!--/rec-->", "no column 'mean'; columns: quantity"),
+    ("<!--rec tables/table_5_1.csv quantity=ucs jcfpm_mean psi-->1<!--/rec-->", "'psi' is neither a unit"),
+    ("<!--rec tables/nothing.csv quantity=ucs jcfpm_mean-->1<!--/rec-->", "tables/nothing.csv: not in the record"),
+    ("<!--rec confinement/summary.json fit.slope-->1<!--/rec-->", "no 'fit.slope' (at 'slope')"),
+    ("<!--rec confinement/summary.json fit-->1<!--/rec-->", "'fit' is not one value"),
+    ("<!--rec tables/table_5_1.csv quantity=ucs jcfpm_mean-->1 and no end", "has no <!--/rec-->"),
+])
+def test_a_marker_that_cannot_be_filled_names_the_page_line_and_what_is_wrong(record, tmp_path, marker, message):
+    page = tmp_path / "docs" / "p.md"
+    with pytest.raises(InputError, match="p.md") as e:
+        fill("# title\n\n" + marker + "\n", page, record)
+    assert message in str(e.value)
