@@ -126,32 +126,51 @@ def _link(page, record, source):
     return Path(os.path.relpath(target, Path(page).parent)).as_posix()
 
 
+def _masked(text):
+    """``text`` with its code (fenced blocks, inline code spans) blanked to the same length, newlines kept:
+    a marker shown as an example in code is no marker."""
+    def blank(m):
+        return re.sub(r"[^\n]", "\0", m.group(0))
+
+    text = re.sub(r"^```.*?^```[^\n]*$", blank, text, flags=re.S | re.M)
+    return re.sub(r"`[^`\n]+`", blank, text)
+
+
 def fill(text, page, record):
     """``text`` (of the file ``page``) with the text of every marker made from the record folder ``record``;
-    InputError naming the page and the marker where one cannot be filled or is left open."""
+    InputError naming the page and the marker where one cannot be filled or is left open.  Markers in
+    code (fenced blocks, inline code) are examples and stay as they are."""
+    masked = _masked(text)
     out, pos = [], 0
-    for m in MARKER.finditer(text):
+    for m in MARKER.finditer(masked):
         line = text.count("\n", 0, m.start()) + 1
         where = f"{page}:{line}"
-        if OPEN.search(text, pos, m.start()):
+        if OPEN.search(masked, pos, m.start()):
             raise InputError(f"{page}: a <!--rec ...--> before line {line} has no <!--/rec-->")
-        source, rows, field, unit, fmt = _spec(m["spec"], where)
+        spec = m["spec"]
+        source, rows, field, unit, fmt = _spec(spec, where)
         shown = render_value(value(Path(record) / "data", source, rows, field, where), unit, fmt)
-        out += [text[pos:m.start()], f"<!--rec {m['spec']}-->[{shown}]({_link(page, record, source)})<!--/rec-->"]
+        out += [text[pos:m.start()], f"<!--rec {spec}-->[{shown}]({_link(page, record, source)})<!--/rec-->"]
         pos = m.end()
-    if OPEN.search(text, pos):
+    if OPEN.search(masked, pos):
         raise InputError(f"{page}: a <!--rec ...--> after line {text.count(chr(10), 0, pos) + 1} has no <!--/rec-->")
     return "".join(out) + text[pos:]
+
+
+def _markers(text):
+    """``[(line, spec, text)]`` of the markers of ``text`` outside code."""
+    return [(text.count("\n", 0, m.start()) + 1, m["spec"], text[m.start("text"):m.end("text")])
+            for m in MARKER.finditer(_masked(text))]
 
 
 def stale(page, record):
     """The markers of ``page`` whose text is not what ``record`` gives: ``[(line, spec, text, expected)]``."""
     text = Path(page).read_text()
     new = fill(text, page, record)
-    old_m, new_m = list(MARKER.finditer(text)), list(MARKER.finditer(new))
-    return [(text.count("\n", 0, a.start()) + 1, a["spec"], a["text"], b["text"])
-            for a, b in zip(old_m, new_m) if a["text"] != b["text"]]
+    return [(line, spec, old, want) for (line, spec, old), (_, _, want) in zip(_markers(text), _markers(new))
+            if old != want]
 
 
 def has_markers(text):
-    return bool(OPEN.search(text))
+    """Whether ``text`` holds a marker outside code."""
+    return bool(OPEN.search(_masked(text)))

@@ -46,6 +46,11 @@ from .tables import read_table, sidecar_path, write_table
 BEGIN, END = "<!-- record:begin -->", "<!-- record:end -->"
 #: results files that are pages: path under results/ -> page name (every other ``*.md`` output: :func:`page_name`)
 PAGE_NAMES = {"report.md": "study_report.md", "tables/summary.md": "study_tables.md"}
+#: record pages that publish also writes under their own name in docs/ (beside the record folder), the
+#: pages docs/ and its readers link to: record page -> docs page
+DOCS_PAGES = {"study_report.md": "study_report.md", "study_tables.md": "study_tables.md",
+              "stability_report.md": "stability_report.md", "failure_cases_report.md": "failure_cases_report.md",
+              "calibration_table.md": "calibration_table.md", "premise_report.md": "premise.md"}
 
 
 def machine():
@@ -552,7 +557,7 @@ def readme_block(record, link="docs/record"):
     lines = [BEGIN, f"From the results of record ([{link}/]({link}/README.md)): commit `{stamp['commit'][:10]}`, "
              f"{stamp['machine']['cpu_model']}, {stamp['machine']['cores']} cores, "
              f"{_hms(stamp.get('busy_time_s', stamp['wall_time_s']))} with jobs running.", "", "| quantity | value | from |", "|---|---|---|"]
-    lines += [f"| {q} | {v} | [{Path(s).name}]({link}/data/{s}) |" for q, v, s in rows]
+    lines += [f"| {q} | {v} | [{s}]({link}/data/{s}) |" for q, v, s in rows]
     return "\n".join(lines + [END])
 
 
@@ -564,25 +569,49 @@ def replace_block(text, block):
     return text[:i] + block + text[j + len(END):]
 
 
+def docs_page(text, record_dir, docs_dir):
+    """A record page's text as a page of ``docs_dir``: its relative links to the record's files (figures,
+    data, other pages) pointing into ``record_dir``."""
+    rel = Path(os.path.relpath(record_dir, docs_dir)).as_posix()
+
+    def sub(m):
+        target = m.group(2)
+        if re.match(r"[a-z]+:|#|/", target) or not (Path(record_dir) / target.split("#")[0]).exists():
+            return m.group(0)
+        return f"{m.group(1)}({rel}/{target})"
+
+    return re.sub(r"(!?\[[^\]]*\])\(([^)\s]+)\)", sub, text)
+
+
+def docs_pages(docs):
+    """``{docs page: text}`` of :data:`DOCS_PAGES` for a published record folder ``docs`` (docs/record)."""
+    docs = Path(docs)
+    return {docs.parent / name: docs_page((docs / page).read_text(), docs, docs.parent)
+            for page, name in DOCS_PAGES.items() if (docs / page).exists()}
+
+
 def publish(record, docs, readme=None, pages=None):
-    """Copy the record folder into ``docs`` (replacing it), write README's block and fill the record's numbers
-    into the prose pages (:mod:`jcfpm.reporting.citations`: README and ``pages``, by default every ``*.md``
-    beside ``docs``, that hold markers); returns the record's pages.  Every page is filled before any is
-    written, so a marker that cannot be filled changes nothing."""
+    """Copy the record folder into ``docs`` (replacing it), write the pages of :data:`DOCS_PAGES` beside it
+    (:func:`docs_pages`), README's block, and fill the record's numbers into the prose pages
+    (:mod:`jcfpm.reporting.citations`: README and ``pages``, by default every ``*.md`` beside ``docs``, that
+    hold markers); returns the record's pages.  Every page is made before any is written, so a marker
+    that cannot be filled changes nothing."""
     from .citations import fill, has_markers
 
     record, docs = Path(record), Path(docs)
     if docs.exists():
         shutil.rmtree(docs)
     shutil.copytree(record, docs)
+    copies = docs_pages(docs)
     texts = {}
     if readme:
         texts[Path(readme)] = replace_block(Path(readme).read_text(), readme_block(docs))
     for f in (sorted(docs.parent.glob("*.md")) if pages is None else [Path(x) for x in pages]):
-        texts.setdefault(f, f.read_text())
+        if f not in copies:
+            texts.setdefault(f, f.read_text())
     new = {f: fill(t, f, docs) for f, t in texts.items() if has_markers(t) or f == Path(readme or "")}
-    for f, t in new.items():
-        if t != f.read_text():
+    for f, t in {**copies, **new}.items():
+        if not f.exists() or t != f.read_text():
             with atomic_path(f) as tmp:
                 Path(tmp).write_text(t)
     return sorted(p.name for p in docs.glob("*.md"))

@@ -56,3 +56,16 @@ def test_a_marker_that_cannot_be_filled_names_the_page_line_and_what_is_wrong(re
     with pytest.raises(InputError, match="p.md") as e:
         fill("# title\n\n" + marker + "\n", page, record)
     assert message in str(e.value)
+
+
+def test_a_marker_shown_in_code_is_an_example_and_stays(record, tmp_path):
+    page = tmp_path / "docs" / "how.md"
+    text = ("Write `<!--rec SOURCE FIELD-->` like this:\n\n```markdown\n"
+            "UCS <!--rec tables/table_5_1.csv quantity=ucs jcfpm_mean MPa .2f-->[1.00](x)<!--/rec-->\n```\n"
+            "and <!--rec confinement/summary.json fit.k .3g-->0<!--/rec-->.\n")
+    got = fill(text, page, record)
+    assert got == text.replace("fit.k .3g-->0<!--/rec-->", "fit.k .3g-->[5.92](record/data/confinement/summary.json)"
+                                                           "<!--/rec-->")
+    from jcfpm.reporting.citations import has_markers
+
+    assert not has_markers("only `<!--rec a b-->` in code\n")

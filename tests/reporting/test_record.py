@@ -13,7 +13,7 @@ import pytest
 
 from jcfpm.reporting.record import (BEGIN, END, code_changes, collect_record, headline, job_times, page_name,
                                     publish, readme_block, render, replace_block, run_code, run_costs, stamp_line,
-                                    RUN_COST_UNITS, compare, main)
+                                    RUN_COST_UNITS, compare, docs_pages, main)
 from jcfpm.reporting.study_report import CSV_UNITS
 from jcfpm.reporting.tables import write_table
 
@@ -117,10 +117,14 @@ def test_publish_copies_the_record_and_writes_the_readme_block(tmp_path, monkeyp
     readme.write_text(f"# jcfpm\n\n## Results\n\n{BEGIN}\nold numbers\n{END}\n\n## More\n")
     pages = publish(res / "record", tmp_path / "docs" / "record", readme)
     assert "README.md" in pages and (tmp_path / "docs" / "record" / "data" / "premise" / "summary.json").exists()
+    # the pages docs/ links to are written beside the record, stamped, their links pointing into it
+    page = (tmp_path / "docs" / "study_report.md").read_text()
+    assert page.startswith("> Record of commit") and "(record/figures/fig_5_2.png)" in page
+    assert "[a link](https://example.org)" in page and not (tmp_path / "docs" / "premise.md").exists()
     text = readme.read_text()
     assert "old numbers" not in text and text.endswith("\n\n## More\n")
     assert ("| UCS, calibration case (Table 5.1) | 12.95 ± 0.67 MPa (experiment 13.72 MPa) | "
-            "[table_5_1.csv](docs/record/data/tables/table_5_1.csv) |") in text
+            "[tables/table_5_1.csv](docs/record/data/tables/table_5_1.csv) |") in text
     with pytest.raises(ValueError, match="no <!-- record:begin -->"):
         replace_block("# no block\n", "x")
 
@@ -179,6 +183,7 @@ def test_the_shipped_record_is_its_data_regenerated():
         pytest.skip("no record shipped in docs/record yet (snakemake -j2 record, then publish)")
     pages = render(rec)
     assert pages == {p: (rec / p).read_text() for p in pages}
+    assert {f: f.read_text() for f in docs_pages(rec)} == docs_pages(rec)  # docs/study_tables.md, ...
     readme = (ROOT / "README.md").read_text()
     assert readme_block(rec) in readme
 
