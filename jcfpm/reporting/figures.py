@@ -1,20 +1,35 @@
 """Figures (matplotlib, headless): stress-strain curves with the thesis' experiment."""
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
-import matplotlib
+from ..io import atomic_path
+from .thesis import EXPERIMENT
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 
-from ..io import atomic_path  # noqa: E402
-from .thesis import EXPERIMENT  # noqa: E402
+@functools.cache
+def pyplot():
+    """``matplotlib.pyplot`` on the headless Agg backend, imported on first use (importing it costs about
+    0.2 s, which every Snakemake start would pay through the study registry)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def __getattr__(name):
+    """``from jcfpm.reporting.figures import plt``: :func:`pyplot`, imported then."""
+    if name == "plt":
+        return pyplot()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def plot_curves(curves, png, title="Uniaxial compression", experiment=True, styles=None):
     """Plot ``[(strain, stress [Pa], label), ...]`` to ``png`` and a PDF beside it."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = pyplot().subplots(figsize=(6.4, 4.4))
     for i, (eps, sig, label) in enumerate(curves):
         kw = (styles or [{}] * len(curves))[i]
         ax.plot(eps, [s / 1e6 for s in sig], label=label, **kw)
@@ -37,7 +52,7 @@ def sequential_colours(n, cmap="viridis"):
     the light yellow end is left out so that every curve stays visible on white."""
     import numpy as np
 
-    cm = plt.get_cmap(cmap)
+    cm = pyplot().get_cmap(cmap)
     return [cm(x) for x in (np.linspace(0.0, 0.85, n) if n > 1 else [0.35])]
 
 
@@ -47,7 +62,7 @@ def plot_study_curves(groups, png, title, experiment=True, styles=None):
     ``styles``: one dict per group (``color``, ``ls``); default: sequential colours in the groups'
     order (the variants of an ordered parameter).  The legend sits beside the axes, where it
     hides no curve."""
-    fig, ax = plt.subplots(figsize=(8.6, 4.4))
+    fig, ax = pyplot().subplots(figsize=(8.6, 4.4))
     styles = styles or [{"color": c} for c in sequential_colours(len(groups))]
     for (label, curves), st in zip(groups, styles):
         c, ls = st.get("color"), st.get("ls", "-")
@@ -68,7 +83,7 @@ def plot_study_curves(groups, png, title, experiment=True, styles=None):
 
 def plot_trend(series, png, xlabel, ylabel, title, reference=None):
     """Points with error bars: ``series = [(label, x, mean, spread), ...]``; ``reference = (label, x, y)``."""
-    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    fig, ax = pyplot().subplots(figsize=(6.0, 4.2))
     for i, (label, x, y, err) in enumerate(series):
         ax.errorbar(x, y, yerr=err, marker="o", capsize=3, color=f"C{i}", label=label)
     if reference is not None:
@@ -112,7 +127,7 @@ def save_figure(fig, png):
     pdf = png.with_suffix(".pdf")
     with atomic_path(pdf) as tmp:
         fig.savefig(tmp, format="pdf")
-    plt.close(fig)
+    pyplot().close(fig)
     return png
 
 
@@ -123,7 +138,7 @@ def plot_calibration(curves, res, png, target_curve=None, title=None, mean_only=
     is shaded and its value is in the legend."""
     import numpy as np
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = pyplot().subplots(figsize=(6.4, 4.4))
     if mean_only:
         ax.plot(curves[0][0], np.asarray(curves[0][1]) / 1e6, color="C0", lw=2,
                 label=f"calibrated model, mean of {res['seeds']} seeds")
@@ -165,7 +180,7 @@ def plot_calibration_cases(cases, main, png):
     their parameters relative to the main case (right).  ``cases = {name: {summary, curve}}``."""
     import numpy as np
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.4), gridspec_kw={"width_ratios": [1.5, 1]})
+    fig, (ax, bx) = pyplot().subplots(1, 2, figsize=(11, 4.4), gridspec_kw={"width_ratios": [1.5, 1]})
     names = list(cases)
     for i, n in enumerate(names):
         s, c = cases[n]["summary"], cases[n]["curve"]
@@ -198,7 +213,7 @@ def plot_transfer(coarse, fine, png):
     to the coarse model's mean curve (after), and that curve.  Arguments: ``{summary, curve}``."""
     import numpy as np
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = pyplot().subplots(figsize=(6.4, 4.4))
     sc, sf = coarse["summary"], fine["summary"]
     rc, rf = 1e3 * sc["packing"]["radius"], 1e3 * sf["packing"]["radius"]
     ax.plot(coarse["curve"][:, 0], coarse["curve"][:, 1] / 1e6, color="C1", lw=2,

@@ -62,7 +62,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import minimize, root
 
 from ... import io
 from ...io import FINISHED as OK
@@ -284,6 +283,8 @@ class Calibration:
             return np.array([math.log(self.steer[k] / ev["mean"][k]) if ev["mean"][k] > 0 else 0.0
                              for k in keys])
 
+        from scipy.optimize import root  # imported here: the study registry loads this module at every start
+
         v0 = self._jac @ np.asarray(self.x_of({**self.base, **best["parameters"]}))
         try:
             root(residual, v0, method="broyden1", options={"line_search": None, "jac_options": {"alpha": 1.0},
@@ -318,6 +319,8 @@ class Calibration:
             if ev["met"]:
                 raise _Done
             return ev["objective"]
+
+        from scipy.optimize import minimize
 
         try:
             minimize(f, x0, method="Nelder-Mead", bounds=box,

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.signal import find_peaks
 
 from ...scenes.analysis import peak
 
@@ -128,6 +127,8 @@ def local_maxima(strain, stress, prominence=PROMINENCE):
     sig = np.asarray(stress, dtype=float)
     top = float(np.nanmax(sig)) if len(sig) else 0.0
     # a maximum at the last sample (curve cut before it fell) counts too: pad with a low end
+    from scipy.signal import find_peaks  # imported here: scipy.signal costs 0.5 s to import
+
     idx, props = find_peaks(np.append(sig, -np.inf), prominence=prominence * top)
     rows = []
     for n, (i, p) in enumerate(zip(idx, props["prominences"])):

@@ -39,7 +39,6 @@ import warnings
 
 import numpy as np
 from scipy.special import logsumexp
-from scipy.stats import qmc
 
 #: pseudo-samples of the prior in the KDE's covariance: Σ = (ESS Σ_w + ν Σ_0) / (ESS + ν), Σ_0 = I / 12 the
 #: covariance of the uniform prior on the cube (:class:`WeightedKDE`)
@@ -87,6 +86,8 @@ def inside(z):
 
 def sobol(n, dim, seed):
     """``n`` points of a scrambled Sobol sequence in the unit cube (deterministic for ``seed``)."""
+    from scipy.stats import qmc  # imported here: scipy.stats costs 0.4 s, which every Snakemake start paid
+
     rng = np.random.default_rng(seed)
     try:
         engine = qmc.Sobol(dim, scramble=True, rng=rng)
