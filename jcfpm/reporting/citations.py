@@ -39,7 +39,9 @@ from .tables import read_table
 
 #: display unit -> factor from SI
 UNITS = {"1": 1.0, "%": 100.0, "MPa": 1e-6, "GPa": 1e-9, "kN": 1e-3, "mm": 1e3}
-MARKER = re.compile(r"<!--rec (?P<spec>[^>]*?)-->(?P<text>.*?)<!--/rec-->")
+#: a marker: its spec, then its text up to the closing tag (never across another marker's opening, so an
+#: unclosed marker is an error, not the next marker's text; a re-wrapped text may span lines)
+MARKER = re.compile(r"<!--rec (?P<spec>[^>]*?)-->(?P<text>(?:(?!<!--rec\b).)*?)<!--/rec-->", re.S)
 OPEN = re.compile(r"<!--rec\b")
 
 
@@ -60,7 +62,7 @@ def _spec(spec, where):
     for t in rest:
         if t in UNITS:
             unit = t
-        elif t[0] in ".,_0123456789" and _is_format(t):
+        elif t[0] in ".,_+- 0123456789" and _is_format(t):
             fmt = t
         else:
             raise InputError(f"{where}: <!--rec {spec}-->: {t!r} is neither a unit ({', '.join(UNITS)}) "
@@ -99,8 +101,11 @@ def value(data, source, rows, field, where="citation"):
                 raise InputError(f"{where}: {source}: no {field!r} (at {part!r})") from None
         if isinstance(v, (dict, list)):
             raise InputError(f"{where}: {source}: {field!r} is not one value")
-        return v
-    t = read_table(path)
+        return _finite(v, where, source, field)
+    try:
+        t = read_table(path)
+    except ValueError as e:
+        raise InputError(f"{where}: {e}") from None
     for k in rows:
         if k not in t.columns:
             raise InputError(f"{where}: {source}: no column {k!r} to choose the row by")
@@ -110,7 +115,16 @@ def value(data, source, rows, field, where="citation"):
     if len(hit) != 1:
         sel = " ".join(f"{k}={v}" for k, v in rows.items()) or "(no row keys)"
         raise InputError(f"{where}: {source}: {sel} matches {len(hit)} rows, not one")
-    return hit.iloc[0][field]
+    return _finite(hit.iloc[0][field], where, source, field)
+
+
+def _finite(v, where, source, field):
+    """A value a page may show: text, or a finite number (a missing or NaN one is refused)."""
+    if isinstance(v, str):
+        return v
+    if v is None or not math.isfinite(float(v)):
+        raise InputError(f"{where}: {source}: {field!r} is {v!r} in the record: no number to quote")
+    return v
 
 
 def render_value(v, unit, fmt):
@@ -132,12 +146,13 @@ def _masked(text):
     def blank(m):
         return re.sub(r"[^\n]", "\0", m.group(0))
 
-    text = re.sub(r"^```.*?^```[^\n]*$", blank, text, flags=re.S | re.M)
+    text = re.sub(r"^[ \t]*(```|~~~).*?^[ \t]*\1[^\n]*$", blank, text, flags=re.S | re.M)
     return re.sub(r"`[^`\n]+`", blank, text)
 
 
-def fill(text, page, record):
-    """``text`` (of the file ``page``) with the text of every marker made from the record folder ``record``;
+def fill(text, page, record, link_to=None):
+    """``text`` (of the file ``page``) with the text of every marker made from the record folder ``record``
+    (its links pointing at ``link_to``, by default ``record`` itself: where the record will be read);
     InputError naming the page and the marker where one cannot be filled or is left open.  Markers in
     code (fenced blocks, inline code) are examples and stay as they are."""
     masked = _masked(text)
@@ -150,7 +165,8 @@ def fill(text, page, record):
         spec = m["spec"]
         source, rows, field, unit, fmt = _spec(spec, where)
         shown = render_value(value(Path(record) / "data", source, rows, field, where), unit, fmt)
-        out += [text[pos:m.start()], f"<!--rec {spec}-->[{shown}]({_link(page, record, source)})<!--/rec-->"]
+        link = _link(page, record if link_to is None else link_to, source)
+        out += [text[pos:m.start()], f"<!--rec {spec}-->[{shown}]({link})<!--/rec-->"]
         pos = m.end()
     if OPEN.search(masked, pos):
         raise InputError(f"{page}: a <!--rec ...--> after line {text.count(chr(10), 0, pos) + 1} has no <!--/rec-->")

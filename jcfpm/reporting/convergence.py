@@ -48,6 +48,8 @@ def read_size_table(csv_path):
     from .tables import read_table
 
     t = read_table(csv_path)
+    if t.empty:  # a size study without a run that passed its peak
+        return pd.DataFrame()
     out = pd.DataFrame(dict(radius_mm=1e3 * t.radius, seeds=t.seeds, resolution=t.resolution,
                             n_particles=t.n_particles, ucs_mpa=t.ucs / 1e6, ucs_mpa_std=t.ucs_std / 1e6,
                             strain_at_peak=t.strain_at_peak, strain_at_peak_std=t.strain_at_peak_std,
@@ -109,12 +111,9 @@ def plot_convergence(t, png):
     each radius at its seed mean with its seed std as error bar (none for a radius of one seed) and its
     radius and seeds beside it; on the UCS panel the fit of :func:`convergence` and its limit UCS_inf, and
     the seed-scatter band of the finest radius' change.  PNG and PDF."""
-    import matplotlib
+    from .figures import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .figures import save_figure
+    plt = pyplot()
 
     c = convergence(t)
     x = t.resolution.to_numpy()

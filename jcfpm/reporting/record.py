@@ -50,7 +50,7 @@ PAGE_NAMES = {"report.md": "study_report.md", "tables/summary.md": "study_tables
 #: pages docs/ and its readers link to: record page -> docs page
 DOCS_PAGES = {"study_report.md": "study_report.md", "study_tables.md": "study_tables.md",
               "stability_report.md": "stability_report.md", "failure_cases_report.md": "failure_cases_report.md",
-              "calibration_table.md": "calibration_table.md", "premise_report.md": "premise.md"}
+              "calibration_table.md": "calibration_table.md", "premise_report.md": "premise_report.md"}
 
 
 def machine():
@@ -182,7 +182,7 @@ def code_changes(root, commit, run_commits, files):
                                  capture_output=True, text=True, timeout=60)
         except (OSError, subprocess.SubprocessError):
             got = None
-        out[c] = sorted(got.stdout.split()) if got is not None and got.returncode == 0 else None
+        out[c] = sorted(got.stdout.splitlines()) if got is not None and got.returncode == 0 else None
     return out
 
 
@@ -199,15 +199,18 @@ def run_costs(runs, benchmark_dir):
     rows = []
     for f in sorted(Path(runs).rglob("*.h5")):
         run = f.relative_to(runs).with_suffix("").as_posix()
-        a = read_file_attrs(f)
+        try:
+            a = read_file_attrs(f)
+        except OSError:
+            a = {}  # unreadable: listed with unknown costs, not dropped
         try:
             lines = (Path(benchmark_dir) / "simulate" / f"{run}.tsv").read_text().splitlines()
             rss = float(lines[-1].split("\t")[lines[0].split("\t").index("max_rss")])
         except (OSError, ValueError, IndexError):
             rss = np.nan
-        rows.append(dict(run=run, study=run.split("/", 1)[0], n_particles=int(a["n_particles"]),
-                         threads=int(a["threads"]), steps=int(a["steps"]), wall_time_s=float(a["wall_time_s"]),
-                         max_rss_mib=rss))
+        rows.append(dict(run=run, study=run.split("/", 1)[0], n_particles=float(a.get("n_particles", np.nan)),
+                         threads=float(a.get("threads", np.nan)), steps=float(a.get("steps", np.nan)),
+                         wall_time_s=float(a.get("wall_time_s", np.nan)), max_rss_mib=rss))
     t = pd.DataFrame(rows, columns=["run", "study", "n_particles", "threads", "steps", "wall_time_s", "max_rss_mib"])
     t.insert(6, "core_hours", t.wall_time_s * t.threads / 3600.0)
     return t.sort_values(["core_hours", "run"], ascending=[False, True]).reset_index(drop=True)
@@ -383,7 +386,7 @@ def _code_clause(changes):
     unknown = sorted(c[:10] for c, f in changes.items() if f is None)
     changed = {c: f for c, f in changes.items() if f}
     if not unknown and not changed:
-        return "; the code a run executes is the same at all of them"
+        return "; the code a run executes is the same at all of them as at this commit"
     parts = [f"{c[:10]}: {', '.join(f)}" for c, f in sorted(changed.items())]
     parts += [f"{c}: not comparable" for c in unknown]
     return "; the code a run executes differs from this commit's (" + "; ".join(parts) + ")"
@@ -441,7 +444,8 @@ def headline(data):
     if sens.exists():
         a = json.loads(sens.read_text())
         lead = "; ".join(f"{out}: {', '.join(par)}" for out, par in a["leaders"].items())
-        rows.append((f"what sets each output (Morris screening, {a['runs']} runs; the two leading parameters)", lead,
+        rows.append((f"what sets each output (Morris screening, {a['runs']} runs; the parameters within half of "
+                     "the largest μ*)", lead,
                      "sensitivity/summary.json"))
     inf = data / "inference" / "summary.json"
     if inf.exists():
@@ -455,7 +459,10 @@ def headline(data):
         f = data / "tables" / f"study_{name}.csv"
         if f.exists():
             t = read_table(f)
-            rows.append((f"{name} study: UCS, E per {label} (seed mean)", "; ".join(
+            if "scene" in t:  # a study of more than one scene (shape: uniaxial and tension): the compression rows
+                t = t[t.scene.fillna("uniaxial") == "uniaxial"]
+            t = t[t.ucs.notna()]
+            rows.append((f"{name} study: UCS, E per {label} (uniaxial compression, seed mean)", "; ".join(
                 f"{_si(key, r[key])} {r['ucs'] / 1e6:.2f} MPa, {r['young_modulus'] / 1e9:.1f} GPa" for _, r in t.iterrows()),
                 f"tables/study_{name}.csv"))
     costs = data / "run_costs.csv"
@@ -471,7 +478,11 @@ def headline(data):
 
 
 def _threads(n):
-    return f"{n} thread" + ("" if n == 1 else "s")
+    return "unknown threads" if n != n else f"{n:.0f} thread" + ("" if n == 1 else "s")
+
+
+def _count(v):
+    return "unknown" if v != v else f"{v:,.0f}"
 
 
 def _gib(mib):
@@ -481,10 +492,10 @@ def _gib(mib):
 def _cost_rows(c):
     """Headline rows of :func:`run_costs`' table: every run together, the costliest, and each radius of the
     size study (its longest run)."""
-    rows = [("solver time of every run", f"{len(c)} runs, {_hms(3600.0 * c.core_hours.sum())} of core time "
+    rows = [("solver time of the study runs (results/runs)", f"{len(c)} runs, {_hms(3600.0 * c.core_hours.sum())} of core time "
              f"({_hms(c.wall_time_s.sum())} of wall time)", "run_costs.csv")]
     top = c.iloc[0]
-    rows.append(("costliest run", f"{top.run}: {top.n_particles:,} spheres, {top.steps:,} steps, "
+    rows.append(("costliest run", f"{top.run}: {_count(top.n_particles)} spheres, {_count(top.steps)} steps, "
                  f"{_hms(top.wall_time_s)} on {_threads(top.threads)}, peak memory {_gib(top.max_rss_mib)}",
                  "run_costs.csv"))
     size = c[c.study == "size"].copy()
@@ -569,10 +580,11 @@ def replace_block(text, block):
     return text[:i] + block + text[j + len(END):]
 
 
-def docs_page(text, record_dir, docs_dir):
+def docs_page(text, record_dir, docs_dir, link_dir=None):
     """A record page's text as a page of ``docs_dir``: its relative links to the record's files (figures,
-    data, other pages) pointing into ``record_dir``."""
-    rel = Path(os.path.relpath(record_dir, docs_dir)).as_posix()
+    data, other pages; those that exist in ``record_dir``) pointing at ``link_dir`` (by default
+    ``record_dir``: where the record will be read)."""
+    rel = Path(os.path.relpath(record_dir if link_dir is None else link_dir, docs_dir)).as_posix()
 
     def sub(m):
         target = m.group(2)
@@ -583,33 +595,44 @@ def docs_page(text, record_dir, docs_dir):
     return re.sub(r"(!?\[[^\]]*\])\(([^)\s]+)\)", sub, text)
 
 
-def docs_pages(docs):
-    """``{docs page: text}`` of :data:`DOCS_PAGES` for a published record folder ``docs`` (docs/record)."""
+def docs_pages(docs, source=None):
+    """``{docs page: text}`` of :data:`DOCS_PAGES` for a published record folder ``docs`` (docs/record),
+    read from ``source`` (by default ``docs`` itself)."""
     docs = Path(docs)
-    return {docs.parent / name: docs_page((docs / page).read_text(), docs, docs.parent)
-            for page, name in DOCS_PAGES.items() if (docs / page).exists()}
+    src = docs if source is None else Path(source)
+    return {docs.parent / name: docs_page((src / page).read_text(), src, docs.parent, docs)
+            for page, name in DOCS_PAGES.items() if (src / page).exists()}
 
 
 def publish(record, docs, readme=None, pages=None):
     """Copy the record folder into ``docs`` (replacing it), write the pages of :data:`DOCS_PAGES` beside it
     (:func:`docs_pages`), README's block, and fill the record's numbers into the prose pages
     (:mod:`jcfpm.reporting.citations`: README and ``pages``, by default every ``*.md`` beside ``docs``, that
-    hold markers); returns the record's pages.  Every page is made before any is written, so a marker
-    that cannot be filled changes nothing."""
+    hold markers); returns the record's pages.  Everything is made from a copy (``docs.part``) first, so a
+    marker that cannot be filled, or a README without its block, leaves the docs as they were."""
     from .citations import fill, has_markers
 
     record, docs = Path(record), Path(docs)
+    part = docs.with_name(docs.name + ".part")
+    if part.exists():
+        shutil.rmtree(part)
+    shutil.copytree(record, part)
+    try:
+        copies = docs_pages(docs, part)
+        texts = {}
+        if readme:
+            link = Path(os.path.relpath(docs.resolve(), Path(readme).resolve().parent)).as_posix()
+            texts[Path(readme)] = replace_block(Path(readme).read_text(), readme_block(part, link))
+        for f in (sorted(docs.parent.glob("*.md")) if pages is None else [Path(x) for x in pages]):
+            if f not in copies:
+                texts.setdefault(f, f.read_text())
+        new = {f: fill(t, f, part, docs) for f, t in texts.items() if has_markers(t) or f == Path(readme or "")}
+    except BaseException:
+        shutil.rmtree(part, ignore_errors=True)
+        raise
     if docs.exists():
         shutil.rmtree(docs)
-    shutil.copytree(record, docs)
-    copies = docs_pages(docs)
-    texts = {}
-    if readme:
-        texts[Path(readme)] = replace_block(Path(readme).read_text(), readme_block(docs))
-    for f in (sorted(docs.parent.glob("*.md")) if pages is None else [Path(x) for x in pages]):
-        if f not in copies:
-            texts.setdefault(f, f.read_text())
-    new = {f: fill(t, f, docs) for f, t in texts.items() if has_markers(t) or f == Path(readme or "")}
+    os.replace(part, docs)
     for f, t in {**copies, **new}.items():
         if not f.exists() or t != f.read_text():
             with atomic_path(f) as tmp:
@@ -622,23 +645,37 @@ def publish(record, docs, readme=None, pages=None):
 COST_COLUMNS = ("wall_time_s", "setup_time_s", "jit_load_time_s", "particle_steps_per_s")
 
 
+#: text columns that are values, not the name of a row (a run's status: how many seeds passed their peak)
+TEXT_VALUES = ("status",)
+
+
 def _keys(t):
-    """The columns that name a row of a table: its text columns, else its first column."""
-    text = [c for c in t.columns if t[c].dtype == object]
+    """The columns that name a row of a table: its text columns (but :data:`TEXT_VALUES`), else its first
+    column."""
+    from pandas.api.types import is_numeric_dtype
+
+    text = [c for c in t.columns if not is_numeric_dtype(t[c]) and c not in TEXT_VALUES
+            and not set(t[c].dropna().map(type)) <= {bool}]
     return text or [t.columns[0]]
 
 
 def compare_tables(ours, record):
-    """Rows ``(column, rows, max_rel_diff, where)`` for every numeric column two tables share (``ours``,
-    ``record``: :func:`read_table` frames), over the rows whose keys (:func:`_keys` of the record's table;
-    rows of the same key matched in their order) match: the largest ``|ours / record - 1|`` and the key
-    where it is (a record value of 0 compares the difference itself); plus ``(None, n, nan, "...")`` rows
-    for keys that only one side has."""
+    """Rows ``(column, rows, max_rel_diff, worst_at)`` for every column of the record's table but the run
+    costs of :data:`COST_COLUMNS` (``ours``, ``record``: :func:`read_table` frames), over the rows whose
+    keys (:func:`_keys` of the record's table; rows of the same key matched in their order) match:
+
+    - a numeric column: the largest ``|ours / record - 1|`` and the key where it is (``inf`` where one
+      side has a value and the other none, or where the record's value is 0 and yours is not);
+    - a text column that is a value (:data:`TEXT_VALUES`): ``inf`` where any row differs, else 0;
+    - ``(column, 0, inf, "column only in the record")`` for a column your table lacks, and
+      ``(None, n, nan, "...")`` rows for keys that only one side has."""
     import numpy as np
+    from pandas.api.types import is_bool_dtype, is_numeric_dtype
 
     keys = _keys(record)
-    if not set(keys) <= set(ours.columns):
-        return [(None, 0, float("nan"), f"no key columns {keys} in your table")]
+    missing = [k for k in keys if k not in ours.columns]
+    if missing:
+        return [(None, 0, float("nan"), f"no key columns {missing} in your table")]
     if record.duplicated(keys).any() or ours.duplicated(keys).any():  # rows of one key: matched in their order
         ours, record = (t.assign(row=t.groupby(keys, dropna=False).cumcount()) for t in (ours, record))
         keys = keys + ["row"]
@@ -649,20 +686,30 @@ def compare_tables(ours, record):
         if n:
             out.append((None, n, float("nan"), label))
     m = m[m["_merge"] == "both"]
+
+    def at(k):
+        return ", ".join(f"{key}={m[key].iloc[k]}" for key in keys)
+
     for c in record.columns:
-        if (c in keys or c in COST_COLUMNS or c not in ours.columns or record[c].dtype == object
-                or record[c].dtype == bool):
+        if c in keys or c in COST_COLUMNS:
+            continue
+        if c not in ours.columns:
+            out.append((c, 0, float("inf"), "column only in the record"))
+            continue
+        if not len(m):
+            continue
+        if not is_numeric_dtype(record[c]) or is_bool_dtype(record[c]):
+            a, b = m[c].astype(str).to_numpy(), m[f"{c} (record)"].astype(str).to_numpy()
+            bad = np.flatnonzero(a != b)
+            out.append((c, len(m), float("inf") if len(bad) else 0.0, at(bad[0]) if len(bad) else at(0)))
             continue
         a, b = m[c].to_numpy(dtype=float), m[f"{c} (record)"].to_numpy(dtype=float)
         with np.errstate(divide="ignore", invalid="ignore"):
-            rel = np.where(b != 0, np.abs(a / b - 1.0), np.abs(a - b))
-        both_nan = np.isnan(a) & np.isnan(b)
-        rel = np.where(both_nan, 0.0, np.where(np.isnan(a) ^ np.isnan(b), np.inf, rel))
-        if not len(rel):
-            continue
+            rel = np.abs(a / b - 1.0)
+        rel[(a == b) | (np.isnan(a) & np.isnan(b))] = 0.0  # equal, both infinite or both empty
+        rel[np.isnan(rel)] = np.inf  # a value on one side only, or against an infinite one
         k = int(np.argmax(rel))
-        at = ", ".join(f"{key}={m[key].iloc[k]}" for key in keys)
-        out.append((c, len(rel), float(rel[k]), at))
+        out.append((c, len(rel), float(rel[k]), at(k)))
     return out
 
 
@@ -698,7 +745,8 @@ def main(argv=None):
     p.add_argument("record", help="the record folder (results/record)")
     p.add_argument("docs", help="where it goes (docs/record; replaced)")
     p.add_argument("--readme", help="README with a record block to write (README.md)")
-    d = sub.add_parser("diff", help="compare the tables of RESULTS with the record's (exit 1 above --tolerance)")
+    d = sub.add_parser("diff", help="compare the tables of RESULTS with the record's (exit 1 above --tolerance, "
+                                    "2 with no table in common)")
     d.add_argument("results", help="your results folder (results)")
     d.add_argument("record", help="the record folder (docs/record or results/record)")
     d.add_argument("--tolerance", type=float, default=0.0,
@@ -713,16 +761,26 @@ def main(argv=None):
         import pandas as pd
 
         t = compare(a.results, a.record)
+        theirs = sum(1 for f in (Path(a.record) / "data").rglob("*.csv") if sidecar_path(f).exists())
         if t.empty:
-            print(f"{a.results} and {a.record}: no table in common")
-            return 0
+            print(f"{a.results} and {a.record}: no table in common (the record has {theirs}; is {a.results} "
+                  "a results folder?)", file=sys.stderr)
+            return 2
+        if theirs > t.table.nunique():
+            print(f"{theirs - t.table.nunique()} of the record's {theirs} tables are not in {a.results}")
         bad = t[(t.max_rel_diff > a.tolerance) | t.column.isna()]
         print(f"{t.table.nunique()} tables, {t.column.notna().sum()} columns compared (not the run costs "
               f"{', '.join(COST_COLUMNS)}); " + (f"{len(bad)} above a relative difference of {a.tolerance:g}:"
                                                 if len(bad) else f"none above a relative difference of {a.tolerance:g}"))
         for _, r in bad.sort_values("max_rel_diff", ascending=False).iterrows():
-            what = (f"{r.worst_at} ({r.rows})" if pd.isna(r.column)
-                    else f"{r.column}: {100 * r.max_rel_diff:.3g} % at {r.worst_at} ({r.rows} rows)")
+            if pd.isna(r.column):
+                what = f"{r.worst_at} ({r.rows})"
+            elif r.worst_at == "column only in the record":
+                what = f"{r.column}: only in the record"
+            elif r.max_rel_diff == float("inf"):
+                what = f"{r.column}: a value on one side only, another text, or yours against a record 0, at {r.worst_at}"
+            else:
+                what = f"{r.column}: {100 * r.max_rel_diff:.3g} % at {r.worst_at} ({r.rows} rows)"
             print(f"  {r.table}: {what}")
         return 1 if len(bad) else 0
     pages = publish(a.record, a.docs, a.readme)

@@ -69,3 +69,26 @@ def test_a_marker_shown_in_code_is_an_example_and_stays(record, tmp_path):
     from jcfpm.reporting.citations import has_markers
 
     assert not has_markers("only `<!--rec a b-->` in code\n")
+
+
+def test_an_unclosed_marker_is_an_error_not_the_next_markers_text(record, tmp_path):
+    page = tmp_path / "docs" / "p.md"
+    text = "a <!--rec confinement/summary.json fit.k-->1 and <!--rec confinement/summary.json fit.k .2f-->2<!--/rec-->\n"
+    with pytest.raises(InputError, match="has no <!--/rec-->"):
+        fill(text, page, record)
+
+
+def test_a_rewrapped_marker_a_signed_format_and_tilde_fences(record, tmp_path):
+    page = tmp_path / "docs" / "p.md"
+    text = ("k <!--rec confinement/summary.json fit.k +.2f-->[5.92](x)\n<!--/rec-->\n"
+            "~~~\n<!--rec nothing.csv a-->example<!--/rec-->\n~~~\n")
+    got = fill(text, page, record)
+    assert "fit.k +.2f-->[+5.92](record/data/confinement/summary.json)<!--/rec-->" in got
+    assert "<!--rec nothing.csv a-->example<!--/rec-->" in got  # in a fence: an example, left alone
+
+
+def test_a_missing_value_is_no_number_to_quote(record, tmp_path):
+    (record / "data" / "confinement" / "summary.json").write_text(json.dumps(dict(fit=dict(k=None), r=[float("nan")])))
+    for field in ("fit.k", "r.0"):
+        with pytest.raises(InputError, match=f"'{field}' is .* in the record: no number to quote"):
+            fill(f"<!--rec confinement/summary.json {field}-->1<!--/rec-->", tmp_path / "docs" / "p.md", record)

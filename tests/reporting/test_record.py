@@ -102,9 +102,9 @@ def test_a_record_holds_the_data_the_stamped_pages_and_the_headline_numbers(tmp_
     assert rows["UCS, calibration case (Table 5.1)"] == "12.95 ± 0.67 MPa (experiment 13.72 MPa)"
     assert rows["UCS/UTS over γ 1.2, 1.45"] == "5.15, 6.59"
     assert "5.92 ± 0.17" in rows["confinement slope k (Mohr-Coulomb fit, σ3 ≤ 8 MPa; Richart 4.1)"]
-    assert rows["what sets each output (Morris screening, 28 runs; the two leading parameters)"] == (
+    assert rows["what sets each output (Morris screening, 28 runs; the parameters within half of the largest μ*)"] == (
         "ucs: tensile_strength, poisson")
-    assert rows["young study: UCS, E per contact modulus (seed mean)"] == "10 GPa 7.37 MPa, 2.8 GPa; 17 GPa 7.40 MPa, 4.8 GPa"
+    assert rows["young study: UCS, E per contact modulus (uniaxial compression, seed mean)"] == "10 GPa 7.37 MPa, 2.8 GPa; 17 GPa 7.40 MPa, 4.8 GPa"
     # every page is made again from data/ and stamp.json alone
     assert render(rec) == {p: (rec / p).read_text() for p in render(rec)}
 
@@ -220,7 +220,7 @@ def test_run_costs_take_the_run_files_and_the_jobs_peak_memory(tmp_path):
                                      "2 threads, peak memory 9.0 GiB")
     assert rows["size study: longest run per radius (wall time, peak memory)"] == (
         "0.25 mm 2 h 00 min (2 threads, 9.0 GiB); 1 mm 10 min 00 s (1 thread, unknown)")
-    assert rows["solver time of every run"] == "2 runs, 4 h 10 min of core time (2 h 10 min of wall time)"
+    assert rows["solver time of the study runs (results/runs)"] == "2 runs, 4 h 10 min of core time (2 h 10 min of wall time)"
 
 
 def test_run_code_follows_imports_inside_functions_and_registries(tmp_path):
@@ -297,3 +297,53 @@ def test_diff_names_each_column_that_moved_and_the_rows_one_side_lacks(tmp_path,
     with pytest.raises(SystemExit):
         main(["diff", str(tmp_path / "results"), str(tmp_path / "record"), "--tolerance", "-1"])
     assert "--tolerance = -1.0: must be >= 0" in capsys.readouterr().err
+
+
+def test_diff_compares_infinite_zero_and_text_values_and_names_missing_columns():
+    from jcfpm.reporting.record import compare_tables
+
+    rec = pd.DataFrame(dict(variant=["a", "b", "c"], resolution=[float("inf"), 1.0, 2.0], broken=[0.0, 0.0, 3.0],
+                            status=["ok", "ok", "no failure reached"], e=[1.0, 2.0, 3.0]))
+    ours = rec.drop(columns="e").copy()
+    ours.loc[1, "resolution"] = 2.0  # a real difference beside an infinite value on both sides
+    ours.loc[1, "broken"] = 5.0  # against the record's 0: no relative difference, but a difference
+    ours.loc[2, "status"] = "ok"  # text that changed: the row is still matched by its variant
+    got = {c: (n, d, w) for c, n, d, w in compare_tables(ours, rec)}
+    assert got["resolution"] == (3, 1.0, "variant=b")
+    assert got["broken"][1] == float("inf") and got["broken"][2] == "variant=b"
+    assert got["status"] == (3, float("inf"), "variant=c") and None not in got
+    assert got["e"] == (0, float("inf"), "column only in the record")
+
+
+def test_diff_with_no_table_in_common_is_an_error(tmp_path, capsys):
+    (tmp_path / "results").mkdir()
+    write_table(pd.DataFrame(dict(quantity=["ucs"], value=[1e6])), tmp_path / "record" / "data" / "tables" / "t.csv",
+                units={"value": "Pa"})
+    assert main(["diff", str(tmp_path / "results"), str(tmp_path / "record")]) == 2
+    assert "no table in common (the record has 1" in capsys.readouterr().err
+
+
+def test_a_failed_publish_leaves_the_published_record_and_pages_as_they_were(tmp_path, monkeypatch):
+    res, outputs = _results(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    collect_record("results", outputs, "results/record", {}, benchmark_dir="benchmarks", root=tmp_path)
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    publish(res / "record", docs / "record")
+    before = {f: f.read_bytes() for f in docs.rglob("*") if f.is_file()}
+    (res / "record" / "stamp.json").write_text((res / "record" / "stamp.json").read_text().replace('"date"', '"datum"'))
+    (tmp_path / "README.md").write_text("# no block\n")
+    with pytest.raises(ValueError, match="no <!-- record:begin -->"):
+        publish(res / "record", docs / "record", tmp_path / "README.md")
+    assert {f: f.read_bytes() for f in docs.rglob("*") if f.is_file()} == before
+    assert not (docs / "record.part").exists()
+
+
+def test_the_shape_headline_takes_the_compression_rows_of_a_study_of_two_scenes(tmp_path):
+    t = pd.DataFrame(dict(variant=["clump~none/scene~uniaxial", "clump~none/scene~tension", "clump~dimer/scene~uniaxial"],
+                          clump=["none", "none", "dimer"], scene=["uniaxial", "tension", "uniaxial"],
+                          ucs=[13.07e6, float("nan"), 14.2e6], young_modulus=[11.1e9, 12.0e9, 14.0e9]))
+    write_table(t, tmp_path / "data" / "tables" / "study_shape.csv", units={"ucs": "Pa", "young_modulus": "Pa"})
+    rows = {q: v for q, v, _ in headline(tmp_path / "data")}
+    assert rows["shape study: UCS, E per clump (uniaxial compression, seed mean)"] == (
+        "none 13.07 MPa, 11.1 GPa; dimer 14.20 MPa, 14.0 GPa")
