@@ -103,6 +103,9 @@ def git_state(root):
 
 #: what a run's jobs execute: the scripts of the pack and simulate rules, and the modules they import
 RUN_SCRIPTS = ("workflow/scripts/pack.py", "workflow/scripts/simulate.py")
+#: where run files are under ``results/``, the scripts that write them and the rule of their benchmark files
+RUN_KINDS = {"runs": (RUN_SCRIPTS, "simulate"),
+             "inference": (("workflow/scripts/pack.py", "workflow/scripts/infer_run.py"), "infer_run")}
 
 
 def _imports(path, module):
@@ -133,8 +136,8 @@ def _imports(path, module):
     return out
 
 
-def run_code(root):
-    """The repository files (paths relative to ``root``) a run's jobs may execute: :data:`RUN_SCRIPTS` and
+def run_code(root, scripts=RUN_SCRIPTS):
+    """The repository files (paths relative to ``root``) a run's jobs may execute: ``scripts`` and
     every module of ``root``'s ``jcfpm`` package they import, directly or through other modules, at the
     top of a module or inside a function, or by ``import_module`` with a literal name (a registry), read
     from the source, so an import made only on some path counts too; with the ``__init__.py`` of each
@@ -148,8 +151,8 @@ def run_code(root):
                 return f
         return None
 
-    files = set(RUN_SCRIPTS)
-    todo = [(root / s, "") for s in RUN_SCRIPTS]
+    files = set(scripts)
+    todo = [(root / s, "") for s in scripts]
     seen = set()
     while todo:
         path, module = todo.pop()
@@ -186,7 +189,7 @@ def code_changes(root, commit, run_commits, files):
     return out
 
 
-def run_costs(runs, benchmark_dir):
+def run_costs(runs, benchmark_dir, rule="simulate", prefix=""):
     """One row per run file under ``runs`` (``results/runs``): run (its path there, no suffix), study, spheres,
     threads, steps, the solver's wall time [s] (the run file's, summed over every sitting of a resumed run),
     its core-hours (wall time x threads) and the job's peak resident memory [MiB] (``max_rss`` of the job's
@@ -198,13 +201,14 @@ def run_costs(runs, benchmark_dir):
 
     rows = []
     for f in sorted(Path(runs).rglob("*.h5")):
-        run = f.relative_to(runs).with_suffix("").as_posix()
+        name = f.relative_to(runs).with_suffix("").as_posix()
+        run = prefix + name
         try:
             a = read_file_attrs(f)
         except OSError:
             a = {}  # unreadable: listed with unknown costs, not dropped
         try:
-            lines = (Path(benchmark_dir) / "simulate" / f"{run}.tsv").read_text().splitlines()
+            lines = (Path(benchmark_dir) / rule / f"{name}.tsv").read_text().splitlines()
             rss = float(lines[-1].split("\t")[lines[0].split("\t").index("max_rss")])
         except (OSError, ValueError, IndexError):
             rss = np.nan
@@ -331,12 +335,25 @@ def collect_record(results, outputs, out, config, benchmark_dir="benchmarks", ro
                     shutil.copy2(side, sidecar_path(dest))
         wall, busy, job_s, jobs = job_times(benchmark_dir)
         commit, dirty = git_state(root)
-        runs = sorted(str(p) for p in (results / "runs").rglob("*.h5")) if (results / "runs").exists() else []
-        commits = run_commits(runs)
-        changes = code_changes(root, commit, commits, run_code(root)) if commit != "unknown" else {}
-        if runs:
-            write_table(run_costs(results / "runs", benchmark_dir), tmp / "data" / "run_costs.csv",
-                        "What each run cost", **RUN_COST_UNITS)
+        runs, commits, changes, costs = [], {}, {}, []
+        for kind, (scripts, rule) in RUN_KINDS.items():  # the studies' runs, the Bayesian calibration's
+            files = sorted(str(p) for p in (results / kind).rglob("*.h5")) if (results / kind).exists() else []
+            if not files:
+                continue
+            runs += files
+            these = run_commits(files)
+            for c, n in these.items():
+                commits[c] = commits.get(c, 0) + n
+            if commit != "unknown":
+                for c, f in code_changes(root, commit, these, run_code(root, scripts)).items():
+                    changes[c] = None if f is None or changes.get(c, []) is None else sorted(set(changes.get(c, [])) | set(f))
+            costs.append(run_costs(results / kind, benchmark_dir, rule, "" if kind == "runs" else f"{kind}/"))
+        if costs:
+            import pandas as pd
+
+            every = pd.concat(costs, ignore_index=True).sort_values(["core_hours", "run"], ascending=[False, True])
+            write_table(every.reset_index(drop=True), tmp / "data" / "run_costs.csv", "What each run cost",
+                        **RUN_COST_UNITS)
         config_hash = hashlib.sha256(json.dumps(config, sort_keys=True, default=repr).encode()).hexdigest()
         stamp = dict(commit=commit, dirty=dirty, run_commits=commits, run_code_changes=changes, runs=len(runs),
                      machine=machine(),
@@ -492,7 +509,7 @@ def _gib(mib):
 def _cost_rows(c):
     """Headline rows of :func:`run_costs`' table: every run together, the costliest, and each radius of the
     size study (its longest run)."""
-    rows = [("solver time of the study runs (results/runs)", f"{len(c)} runs, {_hms(3600.0 * c.core_hours.sum())} of core time "
+    rows = [("solver time of every run (results/runs, results/inference)", f"{len(c)} runs, {_hms(3600.0 * c.core_hours.sum())} of core time "
              f"({_hms(c.wall_time_s.sum())} of wall time)", "run_costs.csv")]
     top = c.iloc[0]
     rows.append(("costliest run", f"{top.run}: {_count(top.n_particles)} spheres, {_count(top.steps)} steps, "

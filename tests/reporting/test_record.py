@@ -220,7 +220,8 @@ def test_run_costs_take_the_run_files_and_the_jobs_peak_memory(tmp_path):
                                      "2 threads, peak memory 9.0 GiB")
     assert rows["size study: longest run per radius (wall time, peak memory)"] == (
         "0.25 mm 2 h 00 min (2 threads, 9.0 GiB); 1 mm 10 min 00 s (1 thread, unknown)")
-    assert rows["solver time of the study runs (results/runs)"] == "2 runs, 4 h 10 min of core time (2 h 10 min of wall time)"
+    assert rows["solver time of every run (results/runs, results/inference)"] == (
+        "2 runs, 4 h 10 min of core time (2 h 10 min of wall time)")
 
 
 def test_run_code_follows_imports_inside_functions_and_registries(tmp_path):
@@ -347,3 +348,21 @@ def test_the_shape_headline_takes_the_compression_rows_of_a_study_of_two_scenes(
     rows = {q: v for q, v, _ in headline(tmp_path / "data")}
     assert rows["shape study: UCS, E per clump (uniaxial compression, seed mean)"] == (
         "none 13.07 MPa, 11.1 GPa; dimer 14.20 MPa, 14.0 GPa")
+
+
+def test_the_record_counts_the_study_runs_and_the_bayesian_calibrations(tmp_path, monkeypatch):
+    res, outputs = _results(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    attrs = dict(git_commit="abc", n_particles=100, threads=1, steps=1000, wall_time_s=10.0)
+    _run_file(res / "runs" / "size" / "radius~0.001" / "seed~1.h5", **attrs)
+    _run_file(res / "inference" / "iter~0" / "sample~0" / "uniaxial" / "seed~1.h5", **dict(attrs, wall_time_s=20.0))
+    tsv = tmp_path / "benchmarks" / "infer_run" / "iter~0" / "sample~0" / "uniaxial" / "seed~1.tsv"
+    tsv.parent.mkdir(parents=True)
+    tsv.write_text("s\tmax_rss\n21.0\t300.0\n")
+    stamp = collect_record("results", outputs, "results/record", {}, benchmark_dir="benchmarks", root=tmp_path)
+    assert stamp["runs"] == 2 and stamp["run_commits"] == {"abc": 2}
+    from jcfpm.reporting.tables import read_table
+
+    costs = read_table(res / "record" / "data" / "run_costs.csv")
+    assert list(costs.run) == ["inference/iter~0/sample~0/uniaxial/seed~1", "size/radius~0.001/seed~1"]
+    assert list(costs.study) == ["inference", "size"] and costs.max_rss_mib[0] == 300.0
