@@ -25,6 +25,10 @@ the page), and :func:`stale` lists the markers whose text differs from what the 
 that the shipped pages are the record's (``tests/reporting/test_record.py``) runs it over README and
 every page of docs/, so a number typed by hand, or one left over from an older record, fails it.
 ``python -m jcfpm.reporting.record publish`` fills them when it publishes a record.
+
+``python -m jcfpm.reporting.citations find RECORD NUMBER ...`` prints the markers whose value shows as
+``NUMBER`` (in any unit of :data:`UNITS`, with as many decimals as ``NUMBER`` has): what to write around
+a number a page takes from the record.
 """
 from __future__ import annotations
 
@@ -190,3 +194,99 @@ def stale(page, record):
 def has_markers(text):
     """Whether ``text`` holds a marker outside code."""
     return bool(OPEN.search(_masked(text)))
+
+
+def _leaves(v, path=""):
+    """``(dotted path, value)`` of every number in a JSON value."""
+    if isinstance(v, dict):
+        for k, x in v.items():
+            yield from _leaves(x, f"{path}.{k}" if path else str(k))
+    elif isinstance(v, list):
+        for i, x in enumerate(v):
+            yield from _leaves(x, f"{path}.{i}" if path else str(i))
+    elif isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v):
+        yield path, float(v)
+
+
+def _selector(t, i, keys):
+    """The fewest ``KEY=VALUE`` of ``keys`` (in their order) that pick row ``i`` of ``t`` alone, as text
+    (``""`` for a table of one row; None where no such selection can be written: a value with a space)."""
+    if len(t) == 1:
+        return ""
+    r, picked = t.loc[i], []
+    for k in keys:
+        v = r[k]
+        if isinstance(v, str):
+            text = v
+        elif isinstance(v, (int, float)) and not isinstance(v, bool) and v == v:
+            text = f"{float(v):.12g}"
+        else:
+            text = None  # missing: no value to select by
+        if text is None or " " in text:
+            continue
+        picked.append(f"{k}={text}")
+        sel = dict(p.split("=", 1) for p in picked)
+        if sum(all(_equal(x[k2], v2) for k2, v2 in sel.items()) for _, x in t.iterrows()) == 1:
+            return " ".join(picked)
+    return None
+
+
+def find(record, number):
+    """The marker specs of the record folder ``record`` whose value shows as the text ``number``
+    (``"12.95"``: any unit of :data:`UNITS`, as many decimals as it has)."""
+    from .record import _keys  # the row keys the record's diff uses
+
+    decimals = len(number.split(".")[1]) if "." in number else 0
+    fmt = f".{decimals}f"
+    out = []
+    data = Path(record) / "data"
+    for f in sorted(data.rglob("*")):
+        rel = f.relative_to(data).as_posix()
+        if f.suffix == ".json" and not f.name.endswith("-metadata.json"):
+            cells = [("", field, v) for field, v in _leaves(json.loads(f.read_text()))]
+        elif f.suffix == ".csv":
+            try:
+                t = read_table(f)
+            except ValueError:
+                continue
+            keys = _keys(t)
+            cells = []
+            for i, r in t.iterrows():
+                sel = _selector(t, i, keys)
+                if sel is None:
+                    continue
+                cells += [(sel, c, float(r[c])) for c in t.columns
+                          if c not in keys and isinstance(r[c], (int, float)) and math.isfinite(float(r[c]))]
+        else:
+            continue
+        for sel, field, v in cells:
+            for unit, factor in UNITS.items():
+                if format(v * factor, fmt) == number:
+                    out.append(" ".join(x for x in (rel, sel, field, unit, fmt) if x))
+    return out
+
+
+def main(argv=None):
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m jcfpm.reporting.citations",
+                                 description="the markers of a record whose value shows as a given number")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    f = sub.add_parser("find", help="print <!--rec ...--> markers whose value shows as NUMBER")
+    f.add_argument("record", help="the record folder (docs/record)")
+    f.add_argument("numbers", nargs="+", help="numbers as a page shows them (12.95, 0.00210)")
+    a = ap.parse_args(argv)
+    if not (Path(a.record) / "data").is_dir():
+        ap.error(f"{a.record}: no data/ folder: not a record (snakemake -j2 record writes results/record)")
+    for n in a.numbers:
+        got = find(a.record, n)
+        print(f"{n}:" + (" no value of the record shows as this" if not got else ""))
+        for spec in got:
+            print(f"  <!--rec {spec}-->{n}<!--/rec-->", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

@@ -92,3 +92,20 @@ def test_a_missing_value_is_no_number_to_quote(record, tmp_path):
     for field in ("fit.k", "r.0"):
         with pytest.raises(InputError, match=f"'{field}' is .* in the record: no number to quote"):
             fill(f"<!--rec confinement/summary.json {field}-->1<!--/rec-->", tmp_path / "docs" / "p.md", record)
+
+
+def test_find_gives_the_markers_whose_value_shows_as_the_number_and_each_fills_to_it(record, tmp_path, capsys):
+    from jcfpm.reporting.citations import find, main
+
+    got = find(record, "12.95")
+    assert got == ["tables/table_5_1.csv quantity=ucs jcfpm_mean MPa .2f"]
+    assert find(record, "16.1") == ["tables/size_convergence.csv radius=0.00025 ucs MPa .1f"]  # a numeric key
+    assert "confinement/summary.json fit.k 1 .2f" in find(record, "5.92")
+    page = tmp_path / "docs" / "p.md"
+    for number in ("12.95", "16.1", "5.92", "6.6"):
+        for spec in find(record, number):
+            assert f"-->[{number}](" in fill(f"<!--rec {spec}-->x<!--/rec-->", page, record), spec
+    assert main(["find", str(record), "12.95", "99.99"]) == 0
+    out = capsys.readouterr().out
+    assert "<!--rec tables/table_5_1.csv quantity=ucs jcfpm_mean MPa .2f-->12.95<!--/rec-->" in out
+    assert "99.99: no value of the record shows as this" in out
