@@ -39,7 +39,7 @@ import re
 from pathlib import Path
 
 from ..errors import InputError
-from .tables import read_table
+from .tables import read_table, row_keys
 
 #: display unit -> factor from SI
 UNITS = {"1": 1.0, "%": 100.0, "MPa": 1e-6, "GPa": 1e-9, "kN": 1e-3, "mm": 1e3}
@@ -234,8 +234,6 @@ def _selector(t, i, keys):
 def find(record, number):
     """The marker specs of the record folder ``record`` whose value shows as the text ``number``
     (``"12.95"``: any unit of :data:`UNITS`, as many decimals as it has)."""
-    from .record import _keys  # the row keys the record's diff uses
-
     decimals = len(number.split(".")[1]) if "." in number else 0
     fmt = f".{decimals}f"
     out = []
@@ -249,7 +247,7 @@ def find(record, number):
                 t = read_table(f)
             except ValueError:
                 continue
-            keys = _keys(t)
+            keys = row_keys(t)
             cells = []
             for i, r in t.iterrows():
                 sel = _selector(t, i, keys)

@@ -41,7 +41,7 @@ import sys
 from pathlib import Path
 
 from ..io import atomic_path
-from .tables import read_table, sidecar_path, write_table
+from .tables import read_table, row_keys, sidecar_path, write_table
 
 BEGIN, END = "<!-- record:begin -->", "<!-- record:end -->"
 #: results files that are pages: path under results/ -> page name (every other ``*.md`` output: :func:`page_name`)
@@ -662,34 +662,21 @@ def publish(record, docs, readme=None, pages=None):
 COST_COLUMNS = ("wall_time_s", "setup_time_s", "jit_load_time_s", "particle_steps_per_s")
 
 
-#: text columns that are values, not the name of a row (a run's status: how many seeds passed their peak)
-TEXT_VALUES = ("status",)
-
-
-def _keys(t):
-    """The columns that name a row of a table: its text columns (but :data:`TEXT_VALUES`), else its first
-    column."""
-    from pandas.api.types import is_numeric_dtype
-
-    text = [c for c in t.columns if not is_numeric_dtype(t[c]) and c not in TEXT_VALUES
-            and not set(t[c].dropna().map(type)) <= {bool}]
-    return text or [t.columns[0]]
-
-
 def compare_tables(ours, record):
     """Rows ``(column, rows, max_rel_diff, worst_at)`` for every column of the record's table but the run
     costs of :data:`COST_COLUMNS` (``ours``, ``record``: :func:`read_table` frames), over the rows whose
-    keys (:func:`_keys` of the record's table; rows of the same key matched in their order) match:
+    keys (:func:`jcfpm.reporting.tables.row_keys` of the record's table; rows of the same key matched in
+    their order) match:
 
     - a numeric column: the largest ``|ours / record - 1|`` and the key where it is (``inf`` where one
       side has a value and the other none, or where the record's value is 0 and yours is not);
-    - a text column that is a value (:data:`TEXT_VALUES`): ``inf`` where any row differs, else 0;
+    - a text column that is a value (``tables.TEXT_VALUES``): ``inf`` where any row differs, else 0;
     - ``(column, 0, inf, "column only in the record")`` for a column your table lacks, and
       ``(None, n, nan, "...")`` rows for keys that only one side has."""
     import numpy as np
     from pandas.api.types import is_bool_dtype, is_numeric_dtype
 
-    keys = _keys(record)
+    keys = row_keys(record)
     missing = [k for k in keys if k not in ours.columns]
     if missing:
         return [(None, 0, float("nan"), f"no key columns {missing} in your table")]

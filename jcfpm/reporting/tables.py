@@ -384,6 +384,20 @@ def write_table(df, csv_path, title=None, floatfmt=".4g", units=None, names=None
     return markdown(df, title, floatfmt)
 
 
+#: text columns that are values, not the name of a row (a run's status: how many seeds passed their peak)
+TEXT_VALUES = ("status",)
+
+
+def row_keys(t):
+    """The columns that name a row of a table (what a comparison matches rows by): its text columns but
+    :data:`TEXT_VALUES` and those holding only booleans, else its first column."""
+    from pandas.api.types import is_numeric_dtype
+
+    text = [c for c in t.columns if not is_numeric_dtype(t[c]) and c not in TEXT_VALUES
+            and not set(t[c].dropna().map(type)) <= {bool}]
+    return text or [t.columns[0]]
+
+
 def read_table(csv_path):
     """A CSV written by :func:`write_table` as a DataFrame, with ``df.attrs["units"]`` (``{column: unit}``,
     None for text; ``"{col}"``: per row, in column ``col``), ``df.attrs["descriptions"]`` and
