@@ -112,27 +112,29 @@ def _imports(path, module):
     """The absolute names of every module ``path`` imports (at its top and inside functions alike);
     ``module``: its dotted name (``jcfpm.api``; a script: ``""``), for its relative imports."""
     import ast
+    from importlib.util import resolve_name
 
     package = module if Path(path).name == "__init__.py" else module.rpartition(".")[0]
+
+    def absolute(name):
+        try:
+            return resolve_name(name, package)
+        except (ImportError, ValueError):  # relative beyond the top package: Python would not import it
+            return None
+
     out = set()
     for node in ast.walk(ast.parse(Path(path).read_text(), str(path))):
         if isinstance(node, ast.Import):
             out.update(a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                parts = package.split(".")[: len(package.split(".")) - node.level + 1]
-                base = ".".join(parts + ([base] if base else []))
-            out.add(base)
-            out.update(f"{base}.{a.name}" for a in node.names)  # ``from . import x``: x may be a module
+            base = absolute("." * node.level + (node.module or ""))
+            if base:
+                out.add(base)
+                out.update(f"{base}.{a.name}" for a in node.names)  # ``from . import x``: x may be a module
         elif (isinstance(node, ast.Call) and getattr(node.func, "id", getattr(node.func, "attr", None)) == "import_module"
               and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)):
-            name = node.args[0].value  # a registry's import_module(".jcfpm", __name__)
-            dots = len(name) - len(name.lstrip("."))
-            if dots:
-                parts = package.split(".")[: len(package.split(".")) - dots + 1]
-                name = ".".join(parts + [name[dots:]])
-            out.add(name)
+            out.add(absolute(node.args[0].value))  # a registry's import_module(".jcfpm", __name__)
+    out.discard(None)
     return out
 
 
@@ -207,11 +209,8 @@ def run_costs(runs, benchmark_dir, rule="simulate", prefix=""):
             a = read_file_attrs(f)
         except OSError:
             a = {}  # unreadable: listed with unknown costs, not dropped
-        try:
-            lines = (Path(benchmark_dir) / rule / f"{name}.tsv").read_text().splitlines()
-            rss = float(lines[-1].split("\t")[lines[0].split("\t").index("max_rss")])
-        except (OSError, ValueError, IndexError):
-            rss = np.nan
+        rss = (benchmark_row(Path(benchmark_dir) / rule / f"{name}.tsv") or {}).get("max_rss", np.nan)
+        rss = rss if isinstance(rss, float) else np.nan
         rows.append(dict(run=run, study=run.split("/", 1)[0], n_particles=float(a.get("n_particles", np.nan)),
                          threads=float(a.get("threads", np.nan)), steps=float(a.get("steps", np.nan)),
                          wall_time_s=float(a.get("wall_time_s", np.nan)), max_rss_mib=rss))
@@ -225,6 +224,25 @@ RUN_COST_UNITS = dict(units={"threads": "1", "steps": "1", "wall_time_s": "s",
                              "max_rss_mib": ("MiB", "peak resident memory of the job (its last sitting)")})
 
 
+def benchmark_row(path):
+    """``{column: value}`` of the last row of a Snakemake ``benchmark:`` file (``s``, ``max_rss`` [MiB], ...;
+    numbers as floats), None where it cannot be read."""
+    try:
+        lines = Path(path).read_text().splitlines()
+        row = dict(zip(lines[0].split("\t"), lines[-1].split("\t"))) if len(lines) >= 2 else None
+    except OSError:
+        return None
+    if row is None:
+        return None
+    out = {}
+    for k, v in row.items():
+        try:
+            out[k] = float(v)
+        except ValueError:
+            out[k] = v
+    return out
+
+
 def job_times(benchmark_dir):
     """``(span_s, busy_s, job_s, jobs)`` of the jobs whose Snakemake ``benchmark:`` files are under
     ``benchmark_dir``: the span from the first job's start (its file's time less its seconds) to the last
@@ -233,12 +251,9 @@ def job_times(benchmark_dir):
     0)`` without any).  A job resumed from its checkpoint counts its last sitting only."""
     spans, total = [], 0.0
     for f in Path(benchmark_dir).rglob("*.tsv"):
-        lines = f.read_text().splitlines()
-        if len(lines) < 2:
-            continue
-        try:
-            s = float(lines[-1].split("\t")[0])
-        except ValueError:
+        row = benchmark_row(f)
+        s = None if row is None else row.get("s")
+        if not isinstance(s, float):
             continue
         end = f.stat().st_mtime
         spans.append((end - s, end))
@@ -287,17 +302,29 @@ def page_name(rel):
     return "_".join(parts) + ".md"
 
 
+#: a Markdown link or image: its text part, then its target
+LINK = re.compile(r"(!?\[[^\]]*\])\(([^)\s]+)\)")
+
+
+def _relink(text, new_target):
+    """``text`` with each link's target ``t`` replaced by ``new_target(t)`` (kept where that is None)."""
+    def sub(m):
+        t = new_target(m.group(2))
+        return m.group(0) if t is None else f"{m.group(1)}({t})"
+
+    return LINK.sub(sub, text)
+
+
 def _rewrite_links(text, source_dir, results):
     """Point the figure links of a page that lived in ``source_dir`` (under ``results``) at ``figures/``."""
-    def sub(m):
-        target = (Path(source_dir) / m.group(2)).resolve()
+    def target(t):
         try:
-            rel = target.relative_to(Path(results).resolve() / "figures")
+            rel = (Path(source_dir) / t).resolve().relative_to(Path(results).resolve() / "figures")
         except ValueError:
-            return m.group(0)
-        return f"{m.group(1)}(figures/{rel.as_posix()})"
+            return None
+        return f"figures/{rel.as_posix()}"
 
-    return re.sub(r"(!?\[[^\]]*\])\(([^)\s]+)\)", sub, text)
+    return _relink(text, target)
 
 
 def collect_record(results, outputs, out, config, benchmark_dir="benchmarks", root="."):
@@ -346,7 +373,8 @@ def collect_record(results, outputs, out, config, benchmark_dir="benchmarks", ro
                 commits[c] = commits.get(c, 0) + n
             if commit != "unknown":
                 for c, f in code_changes(root, commit, these, run_code(root, scripts)).items():
-                    changes[c] = None if f is None or changes.get(c, []) is None else sorted(set(changes.get(c, [])) | set(f))
+                    seen = changes.get(c, [])  # a commit with runs of both kinds: the union; unknown wins
+                    changes[c] = None if f is None or seen is None else sorted(set(seen) | set(f))
             costs.append(run_costs(results / kind, benchmark_dir, rule, "" if kind == "runs" else f"{kind}/"))
         if costs:
             import pandas as pd
@@ -603,13 +631,12 @@ def docs_page(text, record_dir, docs_dir, link_dir=None):
     ``record_dir``: where the record will be read)."""
     rel = Path(os.path.relpath(record_dir if link_dir is None else link_dir, docs_dir)).as_posix()
 
-    def sub(m):
-        target = m.group(2)
-        if re.match(r"[a-z]+:|#|/", target) or not (Path(record_dir) / target.split("#")[0]).exists():
-            return m.group(0)
-        return f"{m.group(1)}({rel}/{target})"
+    def target(t):
+        if re.match(r"[a-z]+:|#|/", t) or not (Path(record_dir) / t.split("#")[0]).exists():
+            return None
+        return f"{rel}/{t}"
 
-    return re.sub(r"(!?\[[^\]]*\])\(([^)\s]+)\)", sub, text)
+    return _relink(text, target)
 
 
 def docs_pages(docs, source=None):
