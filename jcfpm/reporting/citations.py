@@ -89,6 +89,11 @@ def _equal(cell, want):
         return str(cell) == want
 
 
+def _matching(t, rows):
+    """Which rows of table ``t`` have every column of ``rows`` (``{column: text}``) equal to its value."""
+    return [all(_equal(r[k], v) for k, v in rows.items()) for _, r in t.iterrows()]
+
+
 def value(data, source, rows, field, where="citation"):
     """The SI value a marker names, from the record's data folder ``data``."""
     path = Path(data) / source
@@ -115,7 +120,7 @@ def value(data, source, rows, field, where="citation"):
             raise InputError(f"{where}: {source}: no column {k!r} to choose the row by")
     if field not in t.columns:
         raise InputError(f"{where}: {source}: no column {field!r}; columns: {', '.join(t.columns)}")
-    hit = t[[all(_equal(r[k], v) for k, v in rows.items()) for _, r in t.iterrows()]]
+    hit = t[_matching(t, rows)]
     if len(hit) != 1:
         sel = " ".join(f"{k}={v}" for k, v in rows.items()) or "(no row keys)"
         raise InputError(f"{where}: {source}: {sel} matches {len(hit)} rows, not one")
@@ -225,8 +230,7 @@ def _selector(t, i, keys):
         if text is None or " " in text:
             continue
         picked.append(f"{k}={text}")
-        sel = dict(p.split("=", 1) for p in picked)
-        if sum(all(_equal(x[k2], v2) for k2, v2 in sel.items()) for _, x in t.iterrows()) == 1:
+        if sum(_matching(t, dict(p.split("=", 1) for p in picked))) == 1:
             return " ".join(picked)
     return None
 
