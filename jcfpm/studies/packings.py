@@ -112,10 +112,11 @@ def plot_slice(pos, rad, path, title="", plane_y=0.0, vmin=None, vmax=None):
 
     Each sphere cut by the plane is drawn as its cut circle, coloured by its radius [mm].
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.collections import EllipseCollection
+
+    from ..reporting.figures import pyplot
+
+    plt = pyplot()
 
     d = np.abs(pos[:, 1] - plane_y)
     cut = d < rad
@@ -150,9 +151,9 @@ def plot_slice(pos, rad, path, title="", plane_y=0.0, vmin=None, vmax=None):
 
 def plot_histogram(rad, path, title="", bins=12):
     """Radius histogram (number of spheres against radius [mm])."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..reporting.figures import pyplot
+
+    plt = pyplot()
 
     counts, edges = radius_histogram(rad, bins)
     fig, ax = plt.subplots(figsize=(5, 3.4))

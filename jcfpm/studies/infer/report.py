@@ -210,11 +210,9 @@ def _bins(spec, n=16):
 def plot_corner(s, df, post, png):
     """The corner (pair) plot: weighted 1-D histograms on the diagonal, every sample below it coloured and
     sized by its weight, the MAP marked (red), the prior box as the axes' limits."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ...reporting.figures import pyplot, save_figure
 
-    from ...reporting.figures import save_figure
+    plt = pyplot()
 
     names = list(s["free"])
     d = len(names)
@@ -277,11 +275,9 @@ def _prior_axis(axis, set_lim, set_scale, spec, name, n=4):
 def plot_outputs(s, df, post, png):
     """Each target: the weighted distribution of the model's output (seed means), the target and its σ
     band (the likelihood's σ_i: seed scatter and stated uncertainty), the MAP's output."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ...reporting.figures import pyplot, save_figure
 
-    from ...reporting.figures import save_figure
+    plt = pyplot()
 
     names = list(s["targets"])
     w = post["weights"]
