@@ -60,6 +60,14 @@ def _results(tmp_path):
     return res, outputs
 
 
+def _collected(tmp_path, monkeypatch):
+    """The results folder of :func:`_results` with its record collected into ``results/record``."""
+    res, outputs = _results(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    collect_record("results", outputs, "results/record", {}, benchmark_dir="benchmarks", root=tmp_path)
+    return res
+
+
 def test_job_times_span_the_first_start_to_the_last_end(tmp_path):
     _results(tmp_path)
     wall, busy, job_s, jobs = job_times(tmp_path / "benchmarks")
@@ -110,9 +118,7 @@ def test_a_record_holds_the_data_the_stamped_pages_and_the_headline_numbers(tmp_
 
 
 def test_publish_copies_the_record_and_writes_the_readme_block(tmp_path, monkeypatch):
-    res, outputs = _results(tmp_path)
-    monkeypatch.chdir(tmp_path)
-    collect_record("results", outputs, "results/record", {}, benchmark_dir="benchmarks", root=tmp_path)
+    res = _collected(tmp_path, monkeypatch)
     readme = tmp_path / "README.md"
     readme.write_text(f"# jcfpm\n\n## Results\n\n{BEGIN}\nold numbers\n{END}\n\n## More\n")
     pages = publish(res / "record", tmp_path / "docs" / "record", readme)
@@ -130,9 +136,7 @@ def test_publish_copies_the_record_and_writes_the_readme_block(tmp_path, monkeyp
 
 
 def test_publish_fills_the_numbers_the_prose_pages_quote_and_writes_nothing_when_one_fails(tmp_path, monkeypatch):
-    res, outputs = _results(tmp_path)
-    monkeypatch.chdir(tmp_path)
-    collect_record("results", outputs, "results/record", {}, benchmark_dir="benchmarks", root=tmp_path)
+    res = _collected(tmp_path, monkeypatch)
     readme = tmp_path / "README.md"
     readme.write_text(f"# jcfpm\n\n{BEGIN}\nold\n{END}\n")
     docs = tmp_path / "docs"
@@ -325,9 +329,7 @@ def test_diff_with_no_table_in_common_is_an_error(tmp_path, capsys):
 
 
 def test_a_failed_publish_leaves_the_published_record_and_pages_as_they_were(tmp_path, monkeypatch):
-    res, outputs = _results(tmp_path)
-    monkeypatch.chdir(tmp_path)
-    collect_record("results", outputs, "results/record", {}, benchmark_dir="benchmarks", root=tmp_path)
+    res = _collected(tmp_path, monkeypatch)
     docs = tmp_path / "docs"
     docs.mkdir()
     publish(res / "record", docs / "record")
